@@ -1,0 +1,93 @@
+"""The toolkit's exception types, and the one place that turns them into exit status 2.
+
+Every error a user can cause by a bad file or argument is a subclass of
+:class:`InputError` (itself a :class:`ValueError`).  Its message is one line
+that names the source (file or argument), the field, what was expected and
+what was found, so the commands can print it as it is.
+"""
+
+from __future__ import annotations
+
+import functools
+import sys
+from collections.abc import Callable
+from typing import Any
+
+__all__ = [
+    "InputError",
+    "MapError",
+    "ShapeError",
+    "SensingError",
+    "describe",
+    "cli_errors",
+]
+
+
+class InputError(ValueError):
+    """Bad input: a file or argument that does not meet its contract.
+
+    Parameters
+    ----------
+    source
+        The file path or argument name (``"--shapes"``) the problem is in.
+    field
+        The field inside it (``"boundary[3]"``), or ``""`` when the whole
+        source is at fault.
+    expected
+        What was expected, in words.
+    found
+        What was found instead, in words (use :func:`describe` for values).
+    """
+
+    def __init__(self, source: str, field: str, expected: str, found: str) -> None:
+        self.source = str(source)
+        self.field = field
+        self.expected = expected
+        self.found = found
+        where = f"{self.source}: {field}" if field else self.source
+        super().__init__(f"{where}: expected {expected}, found {found}")
+
+
+class MapError(InputError):
+    """A map file (native YAML, ROS map_server or GeoJSON) is not usable."""
+
+
+class ShapeError(InputError):
+    """A patrol shape name or parameter is not usable."""
+
+
+class SensingError(InputError):
+    """A sensing parameter (range, gain, threshold, frequency) is not usable."""
+
+
+def describe(value: Any, limit: int = 60) -> str:
+    """Short, one-line rendering of a found value for an error message."""
+    text = repr(value)
+    text = " ".join(text.split())
+    if len(text) > limit:
+        text = text[: limit - 3] + "..."
+    return text
+
+
+def cli_errors(main: Callable[..., int | None]) -> Callable[..., int]:
+    """Wrap a command's ``main`` so bad input ends as one stderr line and exit 2.
+
+    ``InputError`` becomes ``"<prog>: <message>"`` with status 2; a keyboard
+    interrupt becomes status 130.  Anything else propagates (status 1 with
+    a traceback, since it is a bug rather than bad input).
+    """
+
+    @functools.wraps(main)
+    def wrapper(*args: Any, **kwargs: Any) -> int:
+        prog = getattr(main, "__module__", "command").split(".")[0]
+        try:
+            status = main(*args, **kwargs)
+        except InputError as exc:
+            print(f"{prog}: error: {exc}", file=sys.stderr)
+            return 2
+        except KeyboardInterrupt:
+            print(f"{prog}: interrupted", file=sys.stderr)
+            return 130
+        return 0 if status is None else int(status)
+
+    return wrapper

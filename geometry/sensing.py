@@ -1,0 +1,159 @@
+"""Receiver sensing model: the sensing range from the Friis parameters, and the per-shape
+edge-length bounds and antenna offsets the paper derives (Fig. 2).
+
+All angles in radians, powers in dBm, gains in dBi, lengths in metres.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
+
+from .errors import SensingError, ShapeError, describe
+
+__all__ = [
+    "SPEED_OF_LIGHT",
+    "REFERENCE_PT_DBM",
+    "REFERENCE_FREQ_HZ",
+    "DEFAULT_THRESHOLD_DBM",
+    "DEFAULT_DIRECTIONAL_GAIN_DBI",
+    "DEFAULT_THETA_MIN",
+    "SHAPE_SIDES",
+    "MIN_EDGE_LENGTH",
+    "Antenna",
+    "Sensing",
+    "sensing_range",
+    "edge_length_bounds",
+    "antenna_offsets",
+    "shape_sides",
+]
+
+SPEED_OF_LIGHT = 299_792_458.0
+REFERENCE_PT_DBM = 25.0
+REFERENCE_FREQ_HZ = 1.4e9
+DEFAULT_THRESHOLD_DBM = -30.0
+DEFAULT_DIRECTIONAL_GAIN_DBI = 8.0
+DEFAULT_THETA_MIN = math.radians(15.0)
+MIN_EDGE_LENGTH = 1.0
+
+SHAPE_SIDES: dict[str, int] = {"tri": 3, "sq": 4, "hex": 6}
+
+Antenna = Literal["omni", "directional"]
+
+# Upper edge-length bound as a multiple of S_R (paper, Fig. 2): beyond it the explicit
+# region stops growing, so longer edges only cost patrol time.
+_BOUND_FACTOR: dict[tuple[str, str], float] = {
+    ("omni", "tri"): math.sqrt(3.0) / 2.0,
+    ("omni", "sq"): 2.0,
+    ("omni", "hex"): 2.0 / math.sqrt(3.0),
+    ("directional", "tri"): math.sqrt(3.0) / 2.0,
+    ("directional", "sq"): 1.0 / math.sqrt(2.0),
+    ("directional", "hex"): 0.5,
+}
+
+
+def shape_sides(shape: str, *, source: str = "shape") -> int:
+    """Number of sides of a patrol shape name (``tri`` 3, ``sq`` 4, ``hex`` 6)."""
+    try:
+        return SHAPE_SIDES[shape]
+    except (KeyError, TypeError):
+        raise ShapeError(source, "", "one of tri, sq, hex", describe(shape)) from None
+
+
+def _check_antenna(antenna: str) -> None:
+    if antenna not in ("omni", "directional"):
+        raise SensingError("antenna", "", "omni or directional", describe(antenna))
+
+
+def sensing_range(
+    *,
+    pt_dbm: float = REFERENCE_PT_DBM,
+    freq_hz: float = REFERENCE_FREQ_HZ,
+    gain_dbi: float = 0.0,
+    threshold_dbm: float = DEFAULT_THRESHOLD_DBM,
+) -> float:
+    """Distance at which the reference emitter's power at boresight falls to the threshold.
+
+    ``S_R = λ/(4π) · 10^((Pt + Gr_peak − threshold)/20)`` with ``λ = c/f``: 9.58 m
+    for an omni receiver and 24.07 m for an 8 dBi antenna at the defaults.
+    """
+    for name, value in (("pt_dbm", pt_dbm), ("freq_hz", freq_hz), ("gain_dbi", gain_dbi),
+                        ("threshold_dbm", threshold_dbm)):
+        if not isinstance(value, (int, float)) or not math.isfinite(value):
+            raise SensingError(name, "", "a finite number", describe(value))
+    if freq_hz <= 0:
+        raise SensingError("freq_hz", "", "a frequency > 0 Hz", describe(freq_hz))
+    wavelength = SPEED_OF_LIGHT / freq_hz
+    return wavelength / (4.0 * math.pi) * 10.0 ** ((pt_dbm + gain_dbi - threshold_dbm) / 20.0)
+
+
+def edge_length_bounds(shape: str, antenna: str, range_m: float) -> tuple[float, float]:
+    """(lower, upper) edge length of a patrol shape for a sensing range, from the paper's Fig. 2.
+
+    The lower bound is 1 m; the upper bound can fall below it for a short range, in
+    which case the shape cannot be used (callers decide how to report that).
+    """
+    shape_sides(shape)
+    _check_antenna(antenna)
+    if not math.isfinite(range_m) or range_m <= 0:
+        raise SensingError("sensing_range", "", "a range > 0 m", describe(range_m))
+    return MIN_EDGE_LENGTH, _BOUND_FACTOR[(antenna, shape)] * range_m
+
+
+def antenna_offsets(shape: str, antenna: str) -> tuple[float, ...]:
+    """Boresight offsets from the heading, radians: ``(0.0,)`` omni, ``(+ψ, −ψ)`` directional.
+
+    ψ is half the interior angle of the shape (30° tri, 45° sq, 60° hex), so that at each
+    vertex the inward antenna looks at the centroid.  +ψ is to the left of the heading.
+    """
+    n = shape_sides(shape)
+    _check_antenna(antenna)
+    if antenna == "omni":
+        return (0.0,)
+    psi = 0.5 * math.pi * (n - 2) / n
+    return (psi, -psi)
+
+
+@dataclass(frozen=True)
+class Sensing:
+    """What a receiver can observe.
+
+    Attributes
+    ----------
+    antenna
+        ``"omni"`` or ``"directional"`` (two antennas at ±ψ).
+    range_m
+        Sensing range S_R, metres.
+    gain_dbi
+        Peak gain of each antenna (0 for omni).
+    threshold_dbm
+        Received-power threshold that defines the range.
+    theta_min
+        Smallest angle (radians, modulo π) between two lines for them to be independent.
+    """
+
+    antenna: Antenna = "omni"
+    range_m: float = 0.0
+    gain_dbi: float = 0.0
+    threshold_dbm: float = DEFAULT_THRESHOLD_DBM
+    theta_min: float = DEFAULT_THETA_MIN
+
+    def __post_init__(self) -> None:
+        _check_antenna(self.antenna)
+        if not math.isfinite(self.range_m) or self.range_m <= 0:
+            raise SensingError("sensing_range", "", "a range > 0 m", describe(self.range_m))
+        if not (0.0 < self.theta_min < math.pi / 2):
+            raise SensingError("theta_min", "", "an angle in (0, 90°)", describe(self.theta_min))
+
+    @classmethod
+    def default(cls, antenna: Antenna = "omni", *, gain_dbi: float | None = None,
+                threshold_dbm: float = DEFAULT_THRESHOLD_DBM,
+                range_m: float | None = None, theta_min: float = DEFAULT_THETA_MIN) -> "Sensing":
+        """Sensing with the range derived from the reference emitter (25 dBm, 1.4 GHz)."""
+        _check_antenna(antenna)
+        if gain_dbi is None:
+            gain_dbi = DEFAULT_DIRECTIONAL_GAIN_DBI if antenna == "directional" else 0.0
+        if range_m is None:
+            range_m = sensing_range(gain_dbi=gain_dbi, threshold_dbm=threshold_dbm)
+        return cls(antenna, float(range_m), float(gain_dbi), float(threshold_dbm), float(theta_min))

@@ -1,0 +1,1 @@
+"""localize: arrives with its issue."""

@@ -1,0 +1,1 @@
+"""objectives: arrives with its issue."""
