@@ -285,19 +285,57 @@ def _wedge_pair(apex: np.ndarray, phi: np.ndarray, half_angle: float,
     return out[0], out[1]
 
 
-def _chord_discs(v1: np.ndarray, v2: np.ndarray, theta: float) -> tuple[np.ndarray, np.ndarray]:
-    """The two discs through chord V1V2 on whose far arcs the chord subtends ``theta``."""
+def _chord_circles(v1: np.ndarray, v2: np.ndarray, theta: float
+                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Centres and radius of the two circles through V1, V2 on whose far arcs the chord
+    V1V2 subtends ``theta`` (the inscribed-angle loci)."""
     chord = v2 - v1
     d = np.hypot(chord[:, 0], chord[:, 1])
     radius = d / (2.0 * math.sin(theta))
     offset = np.sqrt(np.maximum(radius**2 - (d / 2.0) ** 2, 0.0))
     normal = np.stack([-chord[:, 1], chord[:, 0]], axis=1) / d[:, None]
     mid = 0.5 * (v1 + v2)
-    discs = []
-    for sign in (1.0, -1.0):
-        centre = shapely.points(mid + sign * offset[:, None] * normal)
-        discs.append(shapely.buffer(centre, radius, quad_segs=_DISC_QUAD_SEGS))
-    return discs[0], discs[1]
+    return mid + offset[:, None] * normal, mid - offset[:, None] * normal, radius
+
+
+def _farthest_vertex(geoms: np.ndarray, centres: np.ndarray) -> np.ndarray:
+    """Largest distance from each centre to a vertex of its geometry (0 for empty ones)."""
+    coords, index = shapely.get_coordinates(geoms, return_index=True)
+    out = np.zeros(len(geoms))
+    if len(coords):
+        np.maximum.at(out, index, np.hypot(*(coords - centres[index]).T))
+    return out
+
+
+def _apply_angle_test(region: np.ndarray, v1: np.ndarray, v2: np.ndarray,
+                      theta: float) -> np.ndarray:
+    """Keep the part of each region where lines through V1 and V2 meet at >= θ (mod π).
+
+    That part is the symmetric difference of the two inscribed-angle discs.  Most regions
+    lie wholly inside one disc and outside the other (kept whole) or inside both or
+    neither (dropped); only the rest need the overlay with polygonised discs.
+    """
+    c1, c2, radius = _chord_circles(v1, v2, theta)
+    in1 = _farthest_vertex(region, c1) <= radius
+    in2 = _farthest_vertex(region, c2) <= radius
+    out1 = shapely.distance(shapely.points(c1), region) >= radius
+    out2 = shapely.distance(shapely.points(c2), region) >= radius
+    region = region.copy()
+    region[(in1 & in2) | (out1 & out2)] = _EMPTY
+    hard = ~((in1 & out2) | (in2 & out1) | (in1 & in2) | (out1 & out2))
+    hard &= ~shapely.is_empty(region)
+    if hard.any():
+        # Discs are clipped to each region's box first (a cheap, exact cut of a convex
+        # polygon), so the overlays see a few arc chords instead of whole circles.
+        x0, y0, x1, y1 = shapely.bounds(region[hard]).T
+        discs = []
+        for c in (c1, c2):
+            disc = shapely.buffer(shapely.points(c[hard]), radius[hard], quad_segs=_DISC_QUAD_SEGS)
+            discs.append(_areal(np.asarray([shapely.clip_by_rect(g, *b) for g, b in
+                                            zip(disc, zip(x0, y0, x1, y1))], dtype=object)))
+        ring = shapely.symmetric_difference(discs[0], discs[1], grid_size=_GRID)
+        region[hard] = _intersection(region[hard], ring)
+    return region
 
 
 def pair_regions(obs: Observations, i: np.ndarray, j: np.ndarray, theta_min: float,
@@ -341,10 +379,15 @@ def pair_regions(obs: Observations, i: np.ndarray, j: np.ndarray, theta_min: flo
         # The wedge only matters where the sector holds bearings within θmin of φ (mod π).
         cut = _interval_distance(obs.sweep[t_idx, 0], obs.sweep[t_idx, 1],
                                  obs.direction[f_idx]) < theta_min
+        cut &= ~shapely.is_empty(region)
         if cut.any():
             w1, w2 = _wedge_pair(obs.apex[t_idx[cut]], obs.direction[f_idx[cut]], theta_min,
                                  1.05 * range_m)
-            region[cut] = _difference(_difference(region[cut], w1), w2)
+            part = region[cut]
+            for wedge in (w1, w2):
+                hit = shapely.intersects(part, wedge)
+                part[hit] = _difference(part[hit], wedge[hit])
+            region[cut] = part
         out[tf] = region
 
     tt = turn_i & turn_j
@@ -361,9 +404,8 @@ def pair_regions(obs: Observations, i: np.ndarray, j: np.ndarray, theta_min: flo
             cut = _interval_distance(si[:, 0] - sj[:, 0] - sj[:, 1], si[:, 1] + sj[:, 1],
                                      0.0) < theta_min
             if cut.any():
-                d1, d2 = _chord_discs(obs.apex[i[sel[cut]]], obs.apex[j[sel[cut]]], theta_min)
-                ring = shapely.symmetric_difference(d1, d2, grid_size=_GRID)
-                region[cut] = _intersection(region[cut], ring)
+                region[cut] = _apply_angle_test(region[cut], obs.apex[i[sel[cut]]],
+                                                obs.apex[j[sel[cut]]], theta_min)
             out[sel] = region
     return out
 
