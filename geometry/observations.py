@@ -333,7 +333,8 @@ def _apply_angle_test(region: np.ndarray, v1: np.ndarray, v2: np.ndarray,
             disc = shapely.buffer(shapely.points(c[hard]), radius[hard], quad_segs=_DISC_QUAD_SEGS)
             discs.append(_areal(np.asarray([shapely.clip_by_rect(g, *b) for g, b in
                                             zip(disc, zip(x0, y0, x1, y1))], dtype=object)))
-        ring = shapely.symmetric_difference(discs[0], discs[1], grid_size=_GRID)
+        ring = _areal(np.asarray(shapely.symmetric_difference(discs[0], discs[1], grid_size=_GRID),
+                                 dtype=object))
         region[hard] = _intersection(region[hard], ring)
     return region
 
