@@ -1,0 +1,58 @@
+"""The command-line contract for bad input: one stderr line, exit status 2, no traceback."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+
+from geometry.errors import InputError, MapError, cli_errors
+
+SCRIPT = """
+import sys
+from geometry.errors import cli_errors
+from geometry.maps import load_map
+
+@cli_errors
+def main():
+    load_map(sys.argv[1])
+
+sys.exit(main())
+"""
+
+
+@pytest.mark.parametrize(
+    "content, field",
+    [("", ""), ("boundary: [[0, 0], [1, 0]]\n", "boundary"),
+     ("boundary: [[0, 0], [1, 0], [1, 1], [0, 1]]\nobstacle: []\n", "obstacle"),
+     ("boundary: [[0, 0], [1, 0], [1, .nan]]\n", "boundary[2][1]")],
+)
+def test_bad_map_exits_2_with_one_line(tmp_path, content, field):
+    path = tmp_path / "bad.yaml"
+    path.write_text(content)
+    proc = subprocess.run([sys.executable, "-c", SCRIPT, str(path)], capture_output=True,
+                          text=True, timeout=60)
+    assert proc.returncode == 2
+    assert proc.stdout == ""
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1, proc.stderr
+    assert "Traceback" not in proc.stderr
+    assert str(path) in lines[0] and field in lines[0] and "expected" in lines[0]
+
+
+def test_wrapper_passes_status_and_leaves_bugs_alone():
+    assert cli_errors(lambda: None)() == 0
+    assert cli_errors(lambda: 3)() == 3
+
+    def bug():
+        raise RuntimeError("a bug, not bad input")
+
+    with pytest.raises(RuntimeError):
+        cli_errors(bug)()
+
+
+def test_error_message_names_source_field_expected_found():
+    err = MapError("m.yaml", "boundary[3]", "a finite number", "nan")
+    assert isinstance(err, InputError) and isinstance(err, ValueError)
+    assert str(err) == "m.yaml: boundary[3]: expected a finite number, found nan"
