@@ -935,7 +935,6 @@ def load_geojson(path: PathLike, geo_origin: GeoOrigin | None = None) -> Map:
     else:
         centre = _polygon(lonlats[0], source, field_of(0)).centroid
         origin = GeoOrigin(lat=float(centre.y), lon=float(centre.x))
-    assert origin is not None
 
     polys: list[Polygon] = []
     for k, (ring, lonlat) in enumerate(zip(rings, lonlats)):
