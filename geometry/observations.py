@@ -48,6 +48,7 @@ __all__ = [
     "explicit_regions",
     "triangulable_region",
     "coverage",
+    "coverage_from_observations",
 ]
 
 _EMPTY = shapely.Polygon()
