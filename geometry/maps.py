@@ -40,6 +40,9 @@ from shapely.geometry import MultiPolygon, Polygon
 
 from .errors import MapError, describe
 
+#: The map of the paper-reproduction protocol, shipped inside the package.
+PAPER_MAP = Path(__file__).resolve().parent / "data" / "paper.yaml"
+
 __all__ = [
     "GeoOrigin",
     "Map",

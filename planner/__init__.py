@@ -1,1 +1,1 @@
-"""planner: arrives with its issue."""
+"""planner: DE global search refined by casadi, the plan, and the files robots load."""

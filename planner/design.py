@@ -1,0 +1,120 @@
+"""Patrol design: the global search, the optional casadi refinement, and the resulting plan."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import shapely
+
+from geometry import Map, Sensing
+from geometry.errors import InputError, describe
+from geometry.sensing import MIN_EDGE_LENGTH, SHAPE_SIDES
+from geometry.shapes import circumradius
+from objectives import PatrolObjective
+
+from .plan import Plan
+from .search import Progress, SearchResult, search_de
+
+__all__ = ["DesignOptions", "DesignResult", "default_maxiter", "design", "fits_map"]
+
+
+def default_maxiter(sensing: Sensing) -> int:
+    """Generations that keep a 4-robot plan within about a minute on 2 cores."""
+    return 150 if sensing.antenna == "omni" else 40
+
+
+@dataclass(frozen=True)
+class DesignOptions:
+    """Search knobs (scipy-style names)."""
+
+    seed: int = 0
+    maxiter: int | None = None
+    popsize: int = 64
+    workers: int = 1
+    refine: str = "casadi"
+
+    def __post_init__(self) -> None:
+        if self.refine not in ("none", "casadi"):
+            raise InputError("--refine", "", "none or casadi", describe(self.refine))
+
+
+@dataclass(frozen=True)
+class DesignResult:
+    """The plan and what produced it."""
+
+    plan: Plan
+    search: SearchResult
+    f_search: float
+    f_final: float
+    refine_status: str
+    refine_improved: bool
+
+    def summary(self) -> str:
+        text = (f"search: {self.search.nit} generations, {self.search.nfev} candidates; "
+                f"{self.search.message}; exact f after search {self.f_search:.6f}")
+        if self.refine_status != "not run":
+            text += (f"; casadi: {self.refine_status}, exact f {self.f_final:.6f} "
+                     f"({'kept' if self.refine_improved else 'not better, search result kept'})")
+        return text
+
+
+def fits_map(shape: str, world: Map, sensing: Sensing, clearance: float) -> tuple[bool, float]:
+    """Whether a patrol of this shape at the minimum edge length fits in free space.
+
+    Sufficient test: the free space, eroded by the patrol's circumradius plus the
+    clearance, is not empty (rotation is free, so a patrol fits wherever its
+    circumscribed disc does).  Returns (fits, radius needed).
+    """
+    need = float(circumradius(SHAPE_SIDES[shape], MIN_EDGE_LENGTH)) + clearance
+    core = shapely.buffer(world.free, -need, quad_segs=8)
+    return (not core.is_empty), need
+
+
+def design(world: Map, shapes: Sequence[str], sensing: Sensing,
+           weights: Sequence[float], *, clearance: float = 0.5,
+           options: DesignOptions = DesignOptions(),
+           callback: Callable[[Progress], bool | None] | None = None) -> DesignResult:
+    """Design the patrols of a swarm.
+
+    Differential evolution searches the whole box; with ``options.refine == "casadi"``
+    a smooth local problem is solved from its result, and the refined plan is kept only
+    if the exact objective improves.
+
+    Returns
+    -------
+    DesignResult
+        The plan (with exact metrics) and the search record.
+    """
+    objective = PatrolObjective(world, tuple(shapes), sensing, tuple(weights), clearance)
+    maxiter = options.maxiter if options.maxiter is not None else default_maxiter(sensing)
+    found = search_de(objective, seed=options.seed, maxiter=maxiter, popsize=options.popsize,
+                      workers=options.workers, callback=callback)
+    x = found.x
+    m_search = objective.metrics(x)
+    status, improved, m_final = "not run", False, m_search
+    if options.refine == "casadi":
+        from .refine import refine_casadi  # noqa: PLC0415 - casadi only when asked for
+
+        refined = refine_casadi(objective, x, seed=options.seed)
+        status, improved = refined.status, bool(refined.improved)
+        if improved:
+            x = refined.x
+            m_final = objective.metrics(x)
+    if not (m_final.f <= m_search.f):
+        raise RuntimeError("refinement returned a worse exact objective")
+    record = {
+        "method": "de+casadi" if options.refine == "casadi" else "de",
+        "popsize": options.popsize,
+        "maxiter": maxiter,
+        "generations": found.nit,
+        "candidates": found.nfev,
+        "stop": found.message,
+        "f_search": round(m_search.f, 9),
+        "refine_status": status,
+        "refine_improved": improved,
+        "f_final": round(m_final.f, 9),
+    }
+    plan = Plan.from_patrols(world, sensing, tuple(float(w) for w in weights), m_final,
+                             objective.decode(x), seed=options.seed, search=record)
+    return DesignResult(plan, found, m_search.f, m_final.f, status, improved)

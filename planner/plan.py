@@ -1,0 +1,145 @@
+"""A swarm's patrol plan: what ``plan-routes`` designs and every export reads.
+
+``plan.yaml`` follows the contract in DESIGN.md: ``version``; ``map`` (boundary and
+obstacles used); ``sensing``; ``objective`` (weights and metric values); ``robots`` (id,
+shape, centroid, rotation_deg, edge_length_m, antenna_offsets_deg, waypoints in
+traversal order, the closing edge implied); plus ``seed``, the package version and the
+search record.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from geometry import Map, Patrol, Sensing
+from geometry.sensing import antenna_offsets
+from objectives import Metrics
+
+from .atomic import atomic_write_text
+
+__all__ = ["PLAN_VERSION", "RobotPlan", "Plan", "package_version", "plan_to_dict", "dump_plan",
+           "write_plan"]
+
+PLAN_VERSION = 1
+
+
+def package_version() -> str:
+    try:
+        return metadata.version("emitter-patrol")
+    except metadata.PackageNotFoundError:  # running from a source tree
+        return "0+unknown"
+
+
+@dataclass(frozen=True)
+class RobotPlan:
+    """One robot's patrol in a plan."""
+
+    id: str
+    patrol: Patrol
+    antenna_offsets: tuple[float, ...]
+
+    @property
+    def waypoints(self) -> np.ndarray:
+        """(n, 2) waypoints in traversal (clockwise) order, vertex 0 first."""
+        return self.patrol.waypoints
+
+    @property
+    def yaws(self) -> np.ndarray:
+        """(n,) heading of travel leaving each waypoint, radians."""
+        return self.patrol.headings
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A designed plan.
+
+    Attributes
+    ----------
+    world
+        The map used.
+    sensing
+        Receiver model used.
+    weights
+        w1..w4.
+    metrics
+        The exact metrics of the robots below.
+    robots
+        One entry per robot, in the order of ``--shapes``.
+    seed
+        The seed of the search, or None.
+    search
+        What the search did: method, budgets, objective before and after refinement,
+        solver status.  Only deterministic fields (no timings), so equal inputs give
+        an equal file.
+    """
+
+    world: Map
+    sensing: Sensing
+    weights: tuple[float, float, float, float]
+    metrics: Metrics
+    robots: tuple[RobotPlan, ...]
+    seed: int | None = None
+    search: dict[str, Any] = field(default_factory=dict)
+
+    @classmethod
+    def from_patrols(cls, world: Map, sensing: Sensing, weights: tuple[float, ...],
+                     metrics: Metrics, patrols: list[Patrol], *, seed: int | None = None,
+                     search: dict[str, Any] | None = None) -> "Plan":
+        robots = tuple(RobotPlan(f"robot{k}", p, antenna_offsets(p.shape, sensing.antenna))
+                       for k, p in enumerate(patrols))
+        return cls(world, sensing, tuple(weights), metrics, robots, seed, dict(search or {}))
+
+
+def _f(v: float, nd: int = 6) -> float:
+    """Round for the file: stable text across platforms, far below any distance that matters."""
+    out = round(float(v), nd)
+    return 0.0 if out == 0 else out
+
+
+def plan_to_dict(plan: Plan) -> dict[str, Any]:
+    """The plan as the plain data written to ``plan.yaml``."""
+    s = plan.sensing
+    robots = []
+    for r in plan.robots:
+        p = r.patrol
+        robots.append({
+            "id": r.id,
+            "shape": p.shape,
+            "centroid": [_f(p.centroid[0]), _f(p.centroid[1])],
+            "rotation_deg": _f(math.degrees(p.rotation % (2 * math.pi / p.n))),
+            "edge_length_m": _f(p.edge_length),
+            "antenna_offsets_deg": [_f(math.degrees(o)) for o in r.antenna_offsets],
+            "waypoints": [[_f(x), _f(y)] for x, y in r.waypoints],
+        })
+    world = plan.world.to_dict()
+    return {
+        "version": PLAN_VERSION,
+        "generator": {"package": "emitter-patrol", "version": package_version()},
+        "map": world,
+        "sensing": {"antenna": s.antenna, "gain_dbi": _f(s.gain_dbi),
+                    "sensing_range_m": _f(s.range_m), "threshold_dbm": _f(s.threshold_dbm),
+                    "theta_min_deg": _f(math.degrees(s.theta_min))},
+        "objective": {"weights": [_f(w) for w in plan.weights],
+                      **{k: _f(v, 9) for k, v in plan.metrics.as_dict().items()}},
+        "robots": robots,
+        "seed": plan.seed,
+        "search": plan.search,
+    }
+
+
+def dump_plan(plan: Plan) -> str:
+    """``plan.yaml`` text: block style, keys in contract order."""
+    return yaml.safe_dump(plan_to_dict(plan), sort_keys=False, default_flow_style=None,
+                          width=100)
+
+
+def write_plan(plan: Plan, path: str | Path) -> Path:
+    """Write ``plan.yaml`` atomically."""
+    return atomic_write_text(path, dump_plan(plan))

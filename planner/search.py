@@ -1,0 +1,201 @@
+"""Global search: differential evolution over the swarm's decision vector.
+
+The objective is scored a whole generation at a time (scipy's vectorised contract).
+With ``workers > 1`` each generation is split across a process pool.  A generation's
+values do not depend on how it was split, and DE draws from one seeded generator, so
+the same inputs and seed give the same result whatever ``workers`` is.
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from scipy.optimize import OptimizeResult, differential_evolution
+
+from geometry.errors import InputError, describe
+from objectives import PatrolObjective
+
+__all__ = ["SearchResult", "Progress", "population_evaluator", "search_de"]
+
+
+@dataclass(frozen=True)
+class Progress:
+    """What the callback hears after each generation."""
+
+    nit: int
+    maxiter: int
+    best_f: float
+    x: np.ndarray
+    stalled: int
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    """Result of the global search, scipy-style.
+
+    Attributes
+    ----------
+    x
+        Best decision vector.
+    fun
+        Its objective value (as scored during the search).
+    nit
+        Generations run.
+    nfev
+        Objective evaluations.
+    success
+        True unless the search was stopped by the user.
+    message
+        Why the search stopped.
+    """
+
+    x: np.ndarray
+    fun: float
+    nit: int
+    nfev: int
+    success: bool
+    message: str
+
+
+def population_evaluator(objective: PatrolObjective) -> Callable[[np.ndarray], np.ndarray]:
+    """The fastest exact evaluator available for this objective, (D, S) -> (S,)."""
+    try:
+        from objectives.fast import FastEvaluator
+    except ImportError:  # the fast evaluator is optional
+        return objective
+    supports = getattr(FastEvaluator, "supports", None)
+    if callable(supports) and not supports(objective):
+        return objective
+    try:
+        return FastEvaluator(objective)
+    except (NotImplementedError, ValueError):
+        return objective
+
+
+# Worker-process state: the evaluator is built once per process, not pickled per call.
+_WORKER_EVAL: Callable[[np.ndarray], np.ndarray] | None = None
+
+
+def _init_worker(objective: PatrolObjective) -> None:
+    global _WORKER_EVAL
+    _WORKER_EVAL = population_evaluator(objective)
+
+
+def _eval_chunk(x: np.ndarray) -> np.ndarray:
+    if _WORKER_EVAL is None:
+        raise RuntimeError("worker process was not initialised")
+    return np.asarray(_WORKER_EVAL(x), dtype=float)
+
+
+class _Parallel:
+    """A vectorised objective that spreads each generation over a process pool."""
+
+    def __init__(self, objective: PatrolObjective, workers: int) -> None:
+        ctx = multiprocessing.get_context("spawn" if hasattr(multiprocessing, "get_context")
+                                          else None)
+        self.pool = ctx.Pool(workers, initializer=_init_worker, initargs=(objective,))
+        self.workers = workers
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        chunks = np.array_split(np.arange(x.shape[1]), self.workers)
+        parts = self.pool.map(_eval_chunk, [x[:, c] for c in chunks if len(c)])
+        return np.concatenate(parts)
+
+    def close(self) -> None:
+        self.pool.terminate()
+        self.pool.join()
+
+
+def _check_int(name: str, value: Any, minimum: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
+        raise InputError(name, "", f"an integer >= {minimum}", describe(value))
+    return int(value)
+
+
+def search_de(objective: PatrolObjective, *, seed: int = 0, maxiter: int = 100,
+              popsize: int = 64, workers: int = 1, stall_generations: int = 25,
+              stall_tol: float = 1e-6, mutation: tuple[float, float] = (0.5, 1.0),
+              recombination: float = 0.7,
+              callback: Callable[[Progress], bool | None] | None = None) -> SearchResult:
+    """Differential evolution over the objective's box bounds.
+
+    Parameters
+    ----------
+    objective
+        The objective to minimise.
+    seed
+        Seed of the search's random generator.
+    maxiter
+        Most generations.
+    popsize
+        Candidates per generation (rounded up to a multiple of the dimension, as scipy
+        counts population size per variable).
+    workers
+        Processes that score each generation.
+    stall_generations, stall_tol
+        Stop early when the best value has not improved by more than ``stall_tol`` for
+        this many generations.
+    callback
+        Called after each generation with a :class:`Progress`; return True to stop.
+
+    Returns
+    -------
+    SearchResult
+    """
+    seed = _check_int("seed", seed, 0)
+    maxiter = _check_int("maxiter", maxiter, 1)
+    popsize = _check_int("popsize", popsize, 5)
+    workers = _check_int("workers", workers, 1)
+    dim = objective.dimension
+    per_var = max(1, math.ceil(popsize / dim))
+    parallel = _Parallel(objective, workers) if workers > 1 else None
+    score = parallel if parallel is not None else population_evaluator(objective)
+    counted = {"n": 0}
+
+    def func(x: np.ndarray) -> np.ndarray:
+        counted["n"] += x.shape[1]
+        return score(x)
+
+    state = {"best": math.inf, "stalled": 0, "nit": 0, "stopped_by": ""}
+
+    def on_generation(intermediate_result: OptimizeResult) -> bool:
+        state["nit"] += 1
+        f = float(intermediate_result.fun)
+        if f < state["best"] - stall_tol:
+            state["best"] = f
+            state["stalled"] = 0
+        else:
+            state["stalled"] += 1
+        stop = False
+        if callback is not None:
+            stop = bool(callback(Progress(state["nit"], maxiter, f,
+                                          np.array(intermediate_result.x), state["stalled"])))
+            if stop:
+                state["stopped_by"] = "callback"
+        if state["stalled"] >= stall_generations:
+            state["stopped_by"] = "stall"
+            stop = True
+        return stop
+
+    try:
+        res = differential_evolution(
+            func, objective.bounds, strategy="best1bin", maxiter=maxiter, popsize=per_var,
+            tol=0.0, atol=0.0, mutation=mutation, recombination=recombination,
+            rng=np.random.default_rng(seed), callback=on_generation, polish=False,
+            init="latinhypercube", updating="deferred", vectorized=True)
+    finally:
+        if parallel is not None:
+            parallel.close()
+    if state["stopped_by"] == "stall":
+        message = f"stopped: no improvement over {stall_generations} generations"
+    elif state["stopped_by"] == "callback":
+        message = "stopped by the caller"
+    else:
+        message = str(res.message)
+    return SearchResult(np.array(res.x), float(res.fun), int(res.nit), counted["n"],
+                        state["stopped_by"] != "callback", message)
