@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import multiprocessing
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -120,7 +121,7 @@ def _check_int(name: str, value: Any, minimum: int) -> int:
 def search_de(objective: PatrolObjective, *, seed: int = 0, maxiter: int = 100,
               popsize: int = 64, workers: int = 1, stall_generations: int = 25,
               stall_tol: float = 1e-6, mutation: tuple[float, float] = (0.5, 1.0),
-              recombination: float = 0.7,
+              recombination: float = 0.7, time_limit: float | None = None,
               callback: Callable[[Progress], bool | None] | None = None) -> SearchResult:
     """Differential evolution over the objective's box bounds.
 
@@ -140,6 +141,10 @@ def search_de(objective: PatrolObjective, *, seed: int = 0, maxiter: int = 100,
     stall_generations, stall_tol
         Stop early when the best value has not improved by more than ``stall_tol`` for
         this many generations.
+    time_limit
+        Stop after the first generation that ends past this many seconds of wall-clock
+        time.  For budgeted comparisons only: a time limit makes the result depend on
+        the machine, so plans meant to be reproducible leave it None.
     callback
         Called after each generation with a :class:`Progress`; return True to stop.
 
@@ -162,6 +167,7 @@ def search_de(objective: PatrolObjective, *, seed: int = 0, maxiter: int = 100,
         return score(x)
 
     state = {"best": math.inf, "stalled": 0, "nit": 0, "stopped_by": ""}
+    start = time.perf_counter()
 
     def on_generation(intermediate_result: OptimizeResult) -> bool:
         state["nit"] += 1
@@ -180,6 +186,9 @@ def search_de(objective: PatrolObjective, *, seed: int = 0, maxiter: int = 100,
         if state["stalled"] >= stall_generations:
             state["stopped_by"] = "stall"
             stop = True
+        if time_limit is not None and time.perf_counter() - start >= time_limit:
+            state["stopped_by"] = "time"
+            stop = True
         return stop
 
     try:
@@ -191,7 +200,9 @@ def search_de(objective: PatrolObjective, *, seed: int = 0, maxiter: int = 100,
     finally:
         if parallel is not None:
             parallel.close()
-    if state["stopped_by"] == "stall":
+    if state["stopped_by"] == "time":
+        message = f"stopped: time limit of {time_limit:g} s reached"
+    elif state["stopped_by"] == "stall":
         message = f"stopped: no improvement over {stall_generations} generations"
     elif state["stopped_by"] == "callback":
         message = "stopped by the caller"
