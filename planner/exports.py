@@ -1,0 +1,505 @@
+"""Waypoint files robots and ground stations load, written from a :class:`~planner.plan.Plan`.
+
+Every file is written through :mod:`planner.atomic`, so a reader sees either the old
+file or the whole new one, never half of it.  Formats:
+
+* ``waypoints.csv`` -- ``robot,seq,x,y,yaw`` in the map frame (metres, radians);
+* ``routes.geojson`` -- one closed LineString per robot in map-frame metres (not WGS 84);
+* ``routes.wgs84.geojson`` -- the same routes in [lon, lat] (RFC 7946), needs a geo_origin;
+* ``nav2/<robot>.yaml`` -- the waypoint file of the Nav2 RViz panel (load/save waypoints);
+* ``qgc/<robot>.plan`` -- a QGroundControl JSON plan, needs a geo_origin;
+* ``qgc/<robot>.waypoints`` -- the plain-text ``QGC WPL 110`` mission, needs a geo_origin.
+
+Library code: nothing here prints.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+import yaml
+
+from geometry.errors import InputError
+from geometry.maps import GeoOrigin, map_to_geodetic
+
+from .atomic import atomic_write_text
+from .plan import Plan, RobotPlan
+
+__all__ = [
+    "ExportReport",
+    "NO_GEO_ORIGIN_NOTE",
+    "yaw_to_quaternion_wxyz",
+    "write_waypoints_csv",
+    "write_routes_geojson",
+    "write_routes_geojson_wgs84",
+    "write_nav2_waypoints",
+    "write_qgc_plan",
+    "write_qgc_wpl",
+    "export_plan",
+]
+
+PathLike = str | Path
+
+#: The note :func:`export_plan` records when the map cannot be placed on the Earth.
+NO_GEO_ORIGIN_NOTE = "no geo_origin in the map: QGroundControl files skipped"
+
+CRS_NOTE = "map frame (REP 103), metres; not WGS 84"
+
+# MAVLink enums used by the QGroundControl files.
+MAV_CMD_NAV_WAYPOINT = 16
+MAV_FRAME_GLOBAL = 0
+MAV_FRAME_GLOBAL_RELATIVE_ALT = 3
+MAV_TYPE_GROUND_ROVER = 10
+MAV_AUTOPILOT = {"px4": 12, "ardupilot": 3}  # MAV_AUTOPILOT_PX4, MAV_AUTOPILOT_ARDUPILOTMEGA
+QGC_ALTITUDE_MODE_RELATIVE = 1  # QGroundControl's AltMode "relative to launch (home)"
+
+
+@dataclass(frozen=True)
+class ExportReport:
+    """What :func:`export_plan` wrote.
+
+    Attributes
+    ----------
+    files
+        Every file written, in the order it was written.
+    notes
+        Human-readable remarks, e.g. which exports were skipped and why.
+    """
+
+    files: tuple[Path, ...]
+    notes: tuple[str, ...]
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def yaw_to_quaternion_wxyz(yaw: float) -> tuple[float, float, float, float]:
+    """Unit quaternion ``(w, x, y, z)`` of a rotation by ``yaw`` radians about +z.
+
+    Parameters
+    ----------
+    yaw
+        Heading, radians, counter-clockwise from +x (REP 103).
+
+    Returns
+    -------
+    tuple of float
+        ``(cos(yaw/2), 0, 0, sin(yaw/2))``.
+    """
+    half = 0.5 * float(yaw)
+    return (math.cos(half), 0.0, 0.0, math.sin(half))
+
+
+def _round(value: float, ndigits: int = 6) -> float:
+    """A plain float rounded for a human-facing property; never ``-0.0``."""
+    out = round(float(value), ndigits)
+    return 0.0 if out == 0 else out
+
+
+def _closed(points: np.ndarray) -> np.ndarray:
+    """``points`` with the first one repeated at the end."""
+    return np.vstack([points, points[:1]])
+
+
+def _require_origin(plan: Plan) -> GeoOrigin:
+    origin = plan.world.geo_origin
+    if origin is None:
+        raise InputError("map", "geo_origin",
+                         "a map with a geo_origin {lat, lon, alt, yaw_deg} for GPS exports", "none")
+    return origin
+
+
+def _check_altitude(altitude: float) -> float:
+    altitude = float(altitude)
+    if not math.isfinite(altitude):
+        raise InputError("altitude", "", "a finite number of metres", repr(altitude))
+    return altitude
+
+
+def _route_properties(robot: RobotPlan, frame: str) -> dict[str, Any]:
+    p = robot.patrol
+    return {
+        "robot": robot.id,
+        "shape": p.shape,
+        "edge_length_m": _round(p.edge_length),
+        # Same convention as plan.yaml: ω reduced to [0, 2π/n), in degrees.
+        "rotation_deg": _round(math.degrees(p.rotation % (2.0 * math.pi / p.n))),
+        "frame": frame,
+    }
+
+
+def _check_file_stem(robot_id: str) -> None:
+    """A robot id names files: it must not be empty, a dot name, or hold a path separator."""
+    if not robot_id or robot_id in (".", "..") or any(c in robot_id for c in "/\\\0"):
+        raise InputError("plan", "robots.id", "a robot id usable as a file name",
+                         repr(robot_id))
+
+
+def _json_text(doc: Any) -> str:
+    return json.dumps(doc, indent=2, allow_nan=False) + "\n"
+
+
+def _geodetic_loop(robot: RobotPlan, origin: GeoOrigin) -> np.ndarray:
+    """(n, 3) lat, lon, ellipsoidal height of the robot's waypoints in traversal order."""
+    return map_to_geodetic(robot.waypoints, origin)
+
+
+# --------------------------------------------------------------------------- map-frame files
+
+
+def write_waypoints_csv(plan: Plan, path: PathLike) -> Path:
+    """Write every robot's waypoints as CSV.
+
+    Columns ``robot,seq,x,y,yaw``: one row per waypoint per robot, robots in plan order,
+    waypoints in traversal order with ``seq`` from 0 (the closing edge back to seq 0 is
+    implied).  ``x, y`` are map-frame metres, ``yaw`` the heading of travel leaving the
+    waypoint (:attr:`RobotPlan.yaws`), radians.  Floats use ``%.6f``; lines end in ``\\n``.
+
+    Parameters
+    ----------
+    plan
+        The plan to export.
+    path
+        The file to write.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(["robot", "seq", "x", "y", "yaw"])
+    for robot in plan.robots:
+        for seq, ((x, y), yaw) in enumerate(zip(robot.waypoints, robot.yaws)):
+            writer.writerow([robot.id, seq, f"{x:.6f}", f"{y:.6f}", f"{yaw:.6f}"])
+    return atomic_write_text(path, buf.getvalue())
+
+
+def write_routes_geojson(plan: Plan, path: PathLike) -> Path:
+    """Write the routes as a GeoJSON FeatureCollection in map-frame metres.
+
+    One Feature per robot, its geometry a closed LineString (first waypoint repeated at
+    the end) of ``[x, y]`` map-frame positions, properties ``robot, shape, edge_length_m,
+    rotation_deg, frame: "map"``.  The coordinates are NOT WGS 84 as RFC 7946 would
+    require; the top-level member ``crs_note`` says so, for GIS tools and people alike.
+    Use :func:`write_routes_geojson_wgs84` for a standard file.
+
+    Parameters
+    ----------
+    plan
+        The plan to export.
+    path
+        The file to write.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
+    features = []
+    for robot in plan.robots:
+        ring = _closed(np.asarray(robot.waypoints, dtype=float))
+        features.append({
+            "type": "Feature",
+            "properties": _route_properties(robot, "map"),
+            "geometry": {"type": "LineString",
+                         "coordinates": [[float(x), float(y)] for x, y in ring]},
+        })
+    doc = {"type": "FeatureCollection", "crs_note": CRS_NOTE, "features": features}
+    return atomic_write_text(path, _json_text(doc))
+
+
+def write_routes_geojson_wgs84(plan: Plan, path: PathLike) -> Path:
+    """Write the routes as an RFC 7946 GeoJSON FeatureCollection in [lon, lat].
+
+    The same features as :func:`write_routes_geojson`, converted through the map's
+    ``geo_origin`` with :func:`geometry.maps.map_to_geodetic`; ``frame`` is ``"wgs84"``.
+    Positions are ``[lon, lat]`` in degrees at full double precision.
+
+    Parameters
+    ----------
+    plan
+        The plan to export; its map must have a ``geo_origin``.
+    path
+        The file to write.
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Raises
+    ------
+    InputError
+        Source ``"map"``, field ``"geo_origin"``: the map has no geo_origin.
+    """
+    origin = _require_origin(plan)
+    features = []
+    for robot in plan.robots:
+        geo = _closed(_geodetic_loop(robot, origin))
+        features.append({
+            "type": "Feature",
+            "properties": _route_properties(robot, "wgs84"),
+            "geometry": {"type": "LineString",
+                         "coordinates": [[float(lon), float(lat)] for lat, lon, _ in geo]},
+        })
+    doc = {"type": "FeatureCollection", "features": features}
+    return atomic_write_text(path, _json_text(doc))
+
+
+# --------------------------------------------------------------------------- Nav2
+
+
+def write_nav2_waypoints(robot: RobotPlan, path: PathLike, *, z: float = 0.0) -> Path:
+    """Write one robot's route as a Nav2 RViz panel waypoint file.
+
+    The format the Nav2 panel of ``nav2_rviz_plugins`` loads and saves::
+
+        waypoints:
+          waypoint0:
+            pose: [x, y, z]
+            orientation: [w, x, y, z]
+          waypoint1: ...
+
+    One entry per waypoint in traversal order, vertex 0 first; the return to waypoint 0
+    is not repeated (set the panel's loop count to drive the patrol repeatedly).  The
+    orientation is the heading leaving the waypoint as a quaternion about +z.  The panel
+    puts every loaded pose in the ``map`` frame, which is the frame of the plan.
+
+    Parameters
+    ----------
+    robot
+        The robot whose route to write.
+    path
+        The file to write.
+    z
+        Height of every pose, metres.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
+    # Quaternion order, checked against the Nav2 source (ros-navigation/navigation2,
+    # nav2_rviz_plugins/src/nav2_panel.cpp, read at the fork mini-1235/navigation2 commit
+    # 02368b8be933): Nav2Panel::handleGoalLoader reads waypoints[name]["pose"] and
+    # ["orientation"] as vectors of doubles and Nav2Panel::convert_to_msg assigns
+    # orientation.w = orientation[0], .x = [1], .y = [2], .z = [3]; handleGoalSaver writes
+    # the same {w, x, y, z} order.  So the list is [w, x, y, z] (not ROS's usual x, y, z, w).
+    waypoints: dict[str, dict[str, list[float]]] = {}
+    for k, ((x, y), yaw) in enumerate(zip(robot.waypoints, robot.yaws)):
+        waypoints[f"waypoint{k}"] = {
+            "pose": [float(x), float(y), float(z)],
+            "orientation": [float(q) for q in yaw_to_quaternion_wxyz(yaw)],
+        }
+    # sort_keys=False keeps traversal order (waypoint10 must not sort before waypoint2):
+    # the panel appends goals in the order it iterates the mapping, i.e. file order.
+    text = yaml.safe_dump({"waypoints": waypoints}, sort_keys=False, default_flow_style=None)
+    return atomic_write_text(path, text)
+
+
+# --------------------------------------------------------------------------- QGroundControl
+
+
+def _qgc_loop(robot: RobotPlan, origin: GeoOrigin) -> np.ndarray:
+    """(n + 1, 3) geodetic waypoints, traversal order, closed by a return to waypoint 0."""
+    return _closed(_geodetic_loop(robot, origin))
+
+
+def write_qgc_plan(robot: RobotPlan, origin: GeoOrigin, path: PathLike, *,
+                   altitude: float = 0.0, firmware: Literal["px4", "ardupilot"] = "px4",
+                   cruise_speed: float = 1.0) -> Path:
+    """Write one robot's route as a QGroundControl ``.plan`` file (JSON).
+
+    The file has ``fileType: "Plan"``, ``version: 1``, ``groundStation: "QGroundControl"``,
+    an empty ``geoFence`` and ``rallyPoints`` (version 2 each) and a ``mission`` (version 2)
+    with ``firmwareType`` 12 (PX4) or 3 (ArduPilot), ``vehicleType`` 10 (ground rover),
+    ``cruiseSpeed``/``hoverSpeed``, ``plannedHomePosition`` ``[lat, lon, alt]`` at
+    waypoint 0 and one ``SimpleItem`` per waypoint: ``MAV_CMD_NAV_WAYPOINT`` (16) in
+    ``MAV_FRAME_GLOBAL_RELATIVE_ALT`` (3), ``params [0, 0, 0, null, lat, lon, alt]``
+    (hold 0 s, acceptance radius and pass radius left to the autopilot, yaw ``null`` =
+    unchanged), ``autoContinue`` true, ``doJumpId`` 1..n+1, ``AltitudeMode`` 1.
+
+    Closing the loop: the mission ends with one more waypoint item back at waypoint 0,
+    so one pass of the mission drives the whole closed route (including the closing
+    edge) and ends where the robot started.  A ``MAV_CMD_DO_JUMP`` (177) back to item 1
+    was not chosen: its repeat count means one fixed number of extra laps (an
+    "infinite" value is firmware-specific), it would make the file's last item not a
+    position, and a ground station operator can as well restart or repeat the mission.
+    Every item is therefore a plain waypoint, which both firmwares and QGroundControl
+    treat alike.
+
+    Parameters
+    ----------
+    robot
+        The robot whose route to write.
+    origin
+        Where the map frame sits on the Earth.
+    path
+        The file to write.
+    altitude
+        Altitude of every item relative to home, metres (0 for a rover).
+    firmware
+        ``"px4"`` or ``"ardupilot"``.
+    cruise_speed
+        Planned ground speed, m/s (QGroundControl uses it for time estimates only);
+        also written as ``hoverSpeed``.
+
+    Returns
+    -------
+    Path
+        ``path``.
+
+    Raises
+    ------
+    InputError
+        ``firmware`` is not one of the two names, or ``altitude``/``cruise_speed`` is not
+        a finite number (speed > 0).
+
+    Notes
+    -----
+    ``plannedHomePosition`` carries the map origin's height as its altitude; QGroundControl
+    reads it as AMSL while the map file gives an ellipsoidal height.  The items use
+    relative altitude, so the difference does not move any waypoint.
+    """
+    if firmware not in MAV_AUTOPILOT:
+        raise InputError("firmware", "", "px4 or ardupilot", repr(firmware))
+    altitude = _check_altitude(altitude)
+    cruise_speed = float(cruise_speed)
+    if not (math.isfinite(cruise_speed) and cruise_speed > 0):
+        raise InputError("cruise_speed", "", "a speed > 0 m/s", repr(cruise_speed))
+    loop = _qgc_loop(robot, origin)
+    items = []
+    for k, (lat, lon, _) in enumerate(loop):
+        items.append({
+            "AMSLAltAboveTerrain": None,
+            "Altitude": altitude,
+            "AltitudeMode": QGC_ALTITUDE_MODE_RELATIVE,
+            "autoContinue": True,
+            "command": MAV_CMD_NAV_WAYPOINT,
+            "doJumpId": k + 1,
+            "frame": MAV_FRAME_GLOBAL_RELATIVE_ALT,
+            "params": [0, 0, 0, None, float(lat), float(lon), altitude],
+            "type": "SimpleItem",
+        })
+    home_lat, home_lon, _ = loop[0]
+    doc = {
+        "fileType": "Plan",
+        "geoFence": {"circles": [], "polygons": [], "version": 2},
+        "groundStation": "QGroundControl",
+        "mission": {
+            "cruiseSpeed": cruise_speed,
+            "firmwareType": MAV_AUTOPILOT[firmware],
+            "globalPlanAltitudeMode": QGC_ALTITUDE_MODE_RELATIVE,
+            "hoverSpeed": cruise_speed,
+            "items": items,
+            "plannedHomePosition": [float(home_lat), float(home_lon), float(origin.alt)],
+            "vehicleType": MAV_TYPE_GROUND_ROVER,
+            "version": 2,
+        },
+        "rallyPoints": {"points": [], "version": 2},
+        "version": 1,
+    }
+    return atomic_write_text(path, _json_text(doc))
+
+
+def _wpl_row(index: int, current: int, frame: int, lat: float, lon: float, alt: float) -> str:
+    fields: Sequence[str] = (str(index), str(current), str(frame), str(MAV_CMD_NAV_WAYPOINT),
+                             "0", "0", "0", "0", f"{lat:.8f}", f"{lon:.8f}", f"{alt:.6f}", "1")
+    return "\t".join(fields)
+
+
+def write_qgc_wpl(robot: RobotPlan, origin: GeoOrigin, path: PathLike, *,
+                  altitude: float = 0.0) -> Path:
+    """Write one robot's route as a plain-text ``QGC WPL 110`` mission.
+
+    The first line is ``QGC WPL 110``; then one tab-separated line per item with the 12
+    columns INDEX CURRENT_WP COORD_FRAME COMMAND PARAM1..PARAM4 LAT LON ALT AUTOCONTINUE.
+    Line 0 is home, at waypoint 0: frame 0 (global, absolute altitude = the map origin's
+    height), current 1.  Lines 1..n are the waypoints in traversal order and line n+1 the
+    return to waypoint 0 that closes the loop (as in :func:`write_qgc_plan`), each
+    ``MAV_CMD_NAV_WAYPOINT`` (16) in frame 3 (relative altitude ``altitude``).  Latitude
+    and longitude have 8 decimals (about 1 mm); lines end in ``\\n``.
+
+    Parameters
+    ----------
+    robot
+        The robot whose route to write.
+    origin
+        Where the map frame sits on the Earth.
+    path
+        The file to write.
+    altitude
+        Altitude of every waypoint relative to home, metres.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
+    altitude = _check_altitude(altitude)
+    loop = _qgc_loop(robot, origin)
+    lines = ["QGC WPL 110"]
+    lines.append(_wpl_row(0, 1, MAV_FRAME_GLOBAL, loop[0, 0], loop[0, 1], float(origin.alt)))
+    for k, (lat, lon, _) in enumerate(loop, start=1):
+        lines.append(_wpl_row(k, 0, MAV_FRAME_GLOBAL_RELATIVE_ALT, lat, lon, altitude))
+    return atomic_write_text(path, "\n".join(lines) + "\n")
+
+
+# --------------------------------------------------------------------------- everything
+
+
+def export_plan(plan: Plan, out_dir: PathLike, *,
+                firmware: Literal["px4", "ardupilot"] = "px4") -> ExportReport:
+    """Write every waypoint export of a plan under ``out_dir``.
+
+    Writes, in this order: ``waypoints.csv``, ``routes.geojson``,
+    ``routes.wgs84.geojson`` (only when the map has a geo_origin), ``nav2/<robot.id>.yaml``
+    for each robot, then with a geo_origin ``qgc/<robot.id>.plan`` and
+    ``qgc/<robot.id>.waypoints`` for each robot.  Without a geo_origin the GPS files are
+    skipped and the note :data:`NO_GEO_ORIGIN_NOTE` is recorded.  ``plan.yaml`` and
+    ``routes.png`` are the caller's to write.
+
+    Parameters
+    ----------
+    plan
+        The plan to export.
+    out_dir
+        Directory to write into; created if missing.
+    firmware
+        Autopilot named in the ``.plan`` files: ``"px4"`` or ``"ardupilot"``.
+
+    Returns
+    -------
+    ExportReport
+        The files written, in order, and the notes.
+    """
+    out = Path(out_dir)
+    for robot in plan.robots:
+        _check_file_stem(robot.id)
+    files: list[Path] = []
+    notes: list[str] = []
+    files.append(write_waypoints_csv(plan, out / "waypoints.csv"))
+    files.append(write_routes_geojson(plan, out / "routes.geojson"))
+    origin = plan.world.geo_origin
+    if origin is not None:
+        files.append(write_routes_geojson_wgs84(plan, out / "routes.wgs84.geojson"))
+    for robot in plan.robots:
+        files.append(write_nav2_waypoints(robot, out / "nav2" / f"{robot.id}.yaml"))
+    if origin is None:
+        notes.append(NO_GEO_ORIGIN_NOTE)
+    else:
+        for robot in plan.robots:
+            files.append(write_qgc_plan(robot, origin, out / "qgc" / f"{robot.id}.plan",
+                                        firmware=firmware))
+            files.append(write_qgc_wpl(robot, origin, out / "qgc" / f"{robot.id}.waypoints"))
+    return ExportReport(tuple(files), tuple(notes))

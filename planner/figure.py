@@ -1,0 +1,151 @@
+"""``routes.png``: a picture of a plan for people.
+
+Drawn with a bare :class:`matplotlib.figure.Figure` on the Agg canvas, so it never
+touches pyplot's global state or needs a display, and saved atomically.
+"""
+
+from __future__ import annotations
+
+import io
+from collections.abc import Iterable
+from pathlib import Path
+
+import numpy as np
+import shapely
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.patches import Patch, PathPatch
+from matplotlib.path import Path as MplPath
+
+from geometry import Coverage, coverage as swarm_coverage
+
+from .atomic import atomic_write_bytes
+from .plan import Plan
+
+__all__ = ["draw_plan"]
+
+FREE_COLOUR = "#f4f1e8"
+OBSTACLE_COLOUR = "#6b6b6b"
+JOINT_COLOUR = "#9a9a9a"
+BOUNDARY_COLOUR = "#222222"
+
+
+def _polygons(geom: shapely.Geometry) -> Iterable[shapely.Polygon]:
+    """The polygon parts of any shapely geometry (empty and non-areal parts dropped)."""
+    if geom is None or geom.is_empty:
+        return
+    if isinstance(geom, shapely.Polygon):
+        yield geom
+    elif hasattr(geom, "geoms"):
+        for part in geom.geoms:
+            yield from _polygons(part)
+
+
+def _polygon_path(poly: shapely.Polygon) -> MplPath:
+    """A matplotlib path of a polygon with its holes (even-odd filled correctly)."""
+    verts: list[np.ndarray] = []
+    codes: list[np.ndarray] = []
+    for ring in (poly.exterior, *poly.interiors):
+        xy = np.asarray(ring.coords)[:, :2]
+        c = np.full(len(xy), MplPath.LINETO, dtype=np.uint8)
+        c[0] = MplPath.MOVETO
+        c[-1] = MplPath.CLOSEPOLY
+        verts.append(xy)
+        codes.append(c)
+    return MplPath(np.concatenate(verts), np.concatenate(codes))
+
+
+def _fill(ax, geom: shapely.Geometry, **kwargs) -> None:
+    for poly in _polygons(geom):
+        ax.add_patch(PathPatch(_polygon_path(poly), **kwargs))
+
+
+def draw_plan(plan: Plan, path: str | Path, *, coverage: Coverage | None = None,
+              dpi: int = 150) -> Path:
+    """Draw a plan as a PNG.
+
+    Shows the free map area and the obstacles, T (the joint triangulable region) in grey,
+    each robot's explicit region E_r in the robot's colour (both clipped to the free area),
+    and each robot's closed route with vertex 0 marked and an arrow for the direction of
+    travel on every edge.  The title gives f, α and τ of the plan.
+
+    Parameters
+    ----------
+    plan
+        The plan to draw.
+    path
+        The PNG file to write (atomically).
+    coverage
+        E_r and T of the plan's robots; computed with :func:`geometry.coverage` from the
+        plan's patrols and sensing when not given.
+    dpi
+        Resolution of the PNG.
+
+    Returns
+    -------
+    Path
+        ``path``.
+    """
+    world = plan.world
+    if coverage is None:
+        coverage = swarm_coverage([r.patrol for r in plan.robots], plan.sensing)
+    free = world.free
+
+    fig = Figure(figsize=(8.0, 6.5), dpi=dpi)
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot(1, 1, 1)
+    ax.set_aspect("equal")
+
+    _fill(ax, world.boundary, facecolor=OBSTACLE_COLOUR, edgecolor="none", zorder=0)
+    _fill(ax, free, facecolor=FREE_COLOUR, edgecolor="none", zorder=1)
+    _fill(ax, coverage.joint.intersection(free), facecolor=JOINT_COLOUR, alpha=0.45,
+          edgecolor="none", zorder=2)
+
+    colours = [f"C{k % 10}" for k in range(len(plan.robots))]
+    for robot, region, colour in zip(plan.robots, coverage.explicit, colours):
+        _fill(ax, region.intersection(free), facecolor=colour, alpha=0.35, edgecolor=colour,
+              linewidth=0.6, zorder=3)
+
+    bx, by = np.asarray(world.boundary.exterior.coords)[:, :2].T
+    ax.plot(bx, by, color=BOUNDARY_COLOUR, linewidth=1.2, zorder=4)
+    for ob in world.obstacles:
+        ox, oy = np.asarray(ob.exterior.coords)[:, :2].T
+        ax.plot(ox, oy, color=BOUNDARY_COLOUR, linewidth=0.8, zorder=4)
+
+    for robot, colour in zip(plan.robots, colours):
+        w = np.asarray(robot.waypoints, dtype=float)
+        ring = np.vstack([w, w[:1]])
+        ax.plot(ring[:, 0], ring[:, 1], color=colour, linewidth=2.0, zorder=5,
+                label=f"{robot.id} ({robot.patrol.shape}, s={robot.patrol.edge_length:.1f} m)")
+        ax.plot(w[0, 0], w[0, 1], marker="o", markersize=8, markerfacecolor="white",
+                markeredgecolor=colour, markeredgewidth=2.0, zorder=7)
+        ax.annotate("0", xy=(w[0, 0], w[0, 1]), xytext=(5, 5), textcoords="offset points",
+                    fontsize=8, color=colour, zorder=7)
+        for a, b in zip(ring[:-1], ring[1:]):
+            # An arrowhead at the middle of each edge, pointing the way the robot drives.
+            mid = a + 0.5 * (b - a)
+            tip = a + 0.56 * (b - a)
+            ax.annotate("", xy=tuple(tip), xytext=tuple(mid), zorder=6,
+                        arrowprops={"arrowstyle": "-|>", "color": colour, "linewidth": 1.5,
+                                    "mutation_scale": 16, "shrinkA": 0, "shrinkB": 0})
+
+    xmin, ymin, xmax, ymax = world.bounds
+    pad = 0.03 * max(xmax - xmin, ymax - ymin)
+    ax.set_xlim(xmin - pad, xmax + pad)
+    ax.set_ylim(ymin - pad, ymax + pad)
+    ax.set_xlabel("x (m, east)")
+    ax.set_ylabel("y (m, north)")
+    m = plan.metrics
+    ax.set_title(f"{len(plan.robots)} robots, {plan.sensing.antenna} antenna:  "
+                 f"f = {m.f:.4g},  α = {m.alpha:.3f},  τ = {m.tau:.3f}")
+    handles, _ = ax.get_legend_handles_labels()
+    handles.append(Patch(facecolor=JOINT_COLOUR, alpha=0.45, label="T (joint, all robots)"))
+    handles.append(Patch(facecolor="none", edgecolor="black", linewidth=0.6,
+                         label="E_r (robot's own), in its colour"))
+    ax.legend(handles=handles, loc="best", fontsize=7, framealpha=0.85)
+    ax.grid(True, linewidth=0.3, alpha=0.5)
+    fig.tight_layout()
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    return atomic_write_bytes(path, buf.getvalue())

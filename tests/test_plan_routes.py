@@ -1,0 +1,91 @@
+"""``plan-routes`` end to end: outputs, determinism across workers, bad input."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+FAST = ["--maxiter", "3", "--popsize", "16", "--quiet"]
+
+
+def run(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "planner.cli", *args], cwd=cwd,
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_plan_yaml_is_byte_identical_whatever_workers(tmp_path):
+    outs = []
+    for workers in ("1", "2"):
+        out = tmp_path / f"w{workers}"
+        proc = run([*FAST, "--refine", "none", "--seed", "7", "--workers", workers,
+                    "--out", str(out)], tmp_path)
+        assert proc.returncode == 0, proc.stderr
+        outs.append((out / "plan.yaml").read_bytes())
+    assert outs[0] == outs[1]
+    plan = yaml.safe_load(outs[0])
+    assert plan["version"] == 1 and plan["seed"] == 7
+    assert [r["shape"] for r in plan["robots"]] == ["tri", "tri", "sq", "hex"]
+    assert set(plan["objective"]) >= {"weights", "f", "alpha", "beta", "gamma", "delta", "eta",
+                                      "tau"}
+
+
+def test_default_run_writes_every_file(tmp_path):
+    out = tmp_path / "out"
+    proc = run(["--maxiter", "2", "--popsize", "16", "--refine", "none", "--out", str(out)],
+               tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    assert "swarm: f=" in proc.stdout
+    for name in ("plan.yaml", "routes.png", "waypoints.csv", "routes.geojson"):
+        assert (out / name).is_file(), name
+    # The shipped paper map has a geo_origin, so the GPS exports are there too.
+    assert sorted(p.name for p in (out / "nav2").iterdir()) == [f"robot{k}.yaml" for k in range(4)]
+    assert len(list((out / "qgc").glob("*.plan"))) == 4
+    assert not list(out.rglob("*.part"))
+
+
+@pytest.mark.parametrize(
+    "args, name",
+    [(["--shapes", "tri,pent"], "--shapes"), (["--shapes", ""], "--shapes"),
+     (["--shapes", "tri,,sq"], "--shapes"), (["--weights", "1,2,3"], "--weights"),
+     (["--weights", "1,-2,3,4"], "--weights"), (["--weights", "1,x,3,4"], "--weights"),
+     (["--weights", "1,2,3,11"], "--weights"), (["--seed", "1.5"], "--seed"),
+     (["--seed", "abc"], "--seed"), (["--maxiter", "0"], "--maxiter"),
+     (["--maxiter", "-3"], "--maxiter"), (["--sensing-range", "0"], "--sensing-range"),
+     (["--sensing-range", "-2"], "--sensing-range"), (["--workers", "0"], "--workers"),
+     (["--clearance", "nan"], "--clearance"), (["--antenna", "laser"], "arguments"),
+     (["--map", "missing.yaml"], "missing.yaml")],
+)
+def test_bad_arguments_exit_2_with_one_line_and_write_nothing(tmp_path, capsys, monkeypatch,
+                                                             args, name):
+    from planner.cli import main
+
+    monkeypatch.chdir(tmp_path)
+    out = tmp_path / "out"
+    assert main([*args, "--out", str(out), "--quiet"]) == 2
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1, captured.err
+    assert name in lines[0] and "expected" in lines[0]
+    assert captured.out == ""
+    assert not out.exists()
+
+
+def test_shapes_that_cannot_fit_the_map(tmp_path):
+    tiny = tmp_path / "tiny.yaml"
+    tiny.write_text("boundary: [[0, 0], [1.2, 0], [1.2, 1.2], [0, 1.2]]\n")
+    out = tmp_path / "out"
+    proc = run(["--map", str(tiny), "--shapes", "hex", "--out", str(out)], tmp_path)
+    assert proc.returncode == 2
+    assert "--shapes" in proc.stderr and "hex" in proc.stderr and len(proc.stderr.splitlines()) == 1
+    assert not out.exists()
+
+
+def test_paper_map_is_shipped_inside_the_package():
+    from geometry.maps import PAPER_MAP
+
+    assert PAPER_MAP.read_bytes() == (ROOT / "examples" / "maps" / "paper.yaml").read_bytes()
