@@ -26,7 +26,9 @@ from .plan import write_plan
 
 __all__ = ["main", "parse_args"]
 
-DEFAULT_WEIGHTS = (1.0, 1.0, 1.0, 1.0)
+# α counts twice: a robot that triangulates alone does not depend on the others being
+# heard; δ only breaks ties between layouts of similar coverage.
+DEFAULT_WEIGHTS = (2.0, 1.0, 1.0, 0.25)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -105,7 +107,7 @@ def parse_args(argv: Sequence[str] | None = None) -> dict[str, Any]:
     p.add_argument("--sensing-range", default=None,
                    help="sensing range S_R in metres (default: from Friis at 25 dBm, 1.4 GHz)")
     p.add_argument("--weights", default=",".join(f"{w:g}" for w in DEFAULT_WEIGHTS),
-                   help="w1,w2,w3,w4 in [0, 10] (default 1,1,1,1)")
+                   help="w1,w2,w3,w4 in [0, 10] (default 2,1,1,0.25)")
     p.add_argument("--clearance", default="0.5", help="robot clearance in metres (default 0.5)")
     p.add_argument("--seed", default="0", help="seed of the search (default 0)")
     p.add_argument("--maxiter", default=None,

@@ -20,8 +20,13 @@ __all__ = ["DesignOptions", "DesignResult", "default_maxiter", "design", "fits_m
 
 
 def default_maxiter(sensing: Sensing) -> int:
-    """Generations that keep a 4-robot plan within about a minute on 2 cores."""
-    return 150 if sensing.antenna == "omni" else 40
+    """Generations that keep a 4-robot plan within about a minute on 2 cores.
+
+    Omni candidates are scored by the fast exact evaluator (~0.15-0.3 ms each), so 2000
+    generations of 64 fit; directional ones still go through the GEOS reference
+    (~240 ms each), so only a handful of generations do.
+    """
+    return 2000 if sensing.antenna == "omni" else 6
 
 
 @dataclass(frozen=True)

@@ -69,13 +69,22 @@ def population_evaluator(objective: PatrolObjective) -> Callable[[np.ndarray], n
         from objectives.fast import FastEvaluator
     except ImportError:  # the fast evaluator is optional
         return objective
-    supports = getattr(FastEvaluator, "supports", None)
-    if callable(supports) and not supports(objective):
+    if not FastEvaluator.supports_objective(objective):
         return objective
-    try:
-        return FastEvaluator(objective)
-    except (NotImplementedError, ValueError):
-        return objective
+    return FastEvaluator(objective)
+
+
+#: Candidates scored together.  A vectorised evaluator may pad a block to its largest
+#: member, and numpy's summation order depends on the padded length, so a candidate's
+#: value can differ in the last bit between blocks of different make-up.  Scoring in
+#: fixed blocks, serially or spread over workers, keeps every value, and so the whole
+#: search, identical whatever ``workers`` is.
+BLOCK = 16
+
+
+def _score_blocks(score: Callable[[np.ndarray], np.ndarray], x: np.ndarray) -> np.ndarray:
+    return np.concatenate([np.atleast_1d(score(x[:, k:k + BLOCK]))
+                           for k in range(0, x.shape[1], BLOCK)])
 
 
 # Worker-process state: the evaluator is built once per process, not pickled per call.
@@ -103,9 +112,8 @@ class _Parallel:
         self.workers = workers
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
-        chunks = np.array_split(np.arange(x.shape[1]), self.workers)
-        parts = self.pool.map(_eval_chunk, [x[:, c] for c in chunks if len(c)])
-        return np.concatenate(parts)
+        blocks = [x[:, k:k + BLOCK] for k in range(0, x.shape[1], BLOCK)]
+        return np.concatenate(self.pool.map(_eval_chunk, blocks, chunksize=1))
 
     def close(self) -> None:
         self.pool.terminate()
@@ -119,7 +127,7 @@ def _check_int(name: str, value: Any, minimum: int) -> int:
 
 
 def search_de(objective: PatrolObjective, *, seed: int = 0, maxiter: int = 100,
-              popsize: int = 64, workers: int = 1, stall_generations: int = 25,
+              popsize: int = 64, workers: int = 1, stall_generations: int = 150,
               stall_tol: float = 1e-6, mutation: tuple[float, float] = (0.5, 1.0),
               recombination: float = 0.7, time_limit: float | None = None,
               callback: Callable[[Progress], bool | None] | None = None) -> SearchResult:
@@ -159,12 +167,14 @@ def search_de(objective: PatrolObjective, *, seed: int = 0, maxiter: int = 100,
     dim = objective.dimension
     per_var = max(1, math.ceil(popsize / dim))
     parallel = _Parallel(objective, workers) if workers > 1 else None
-    score = parallel if parallel is not None else population_evaluator(objective)
+    local = population_evaluator(objective) if parallel is None else None
     counted = {"n": 0}
 
     def func(x: np.ndarray) -> np.ndarray:
         counted["n"] += x.shape[1]
-        return score(x)
+        if parallel is not None:
+            return parallel(x)
+        return _score_blocks(local, x)
 
     state = {"best": math.inf, "stalled": 0, "nit": 0, "stopped_by": ""}
     start = time.perf_counter()
