@@ -18,17 +18,19 @@ def run(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
                           capture_output=True, text=True, timeout=300)
 
 
-def test_plan_yaml_is_byte_identical_whatever_workers(tmp_path):
+@pytest.mark.parametrize("refine", ["none", "casadi"])
+def test_plan_yaml_is_byte_identical_whatever_workers(tmp_path, refine):
     outs = []
     for workers in ("1", "2"):
         out = tmp_path / f"w{workers}"
-        proc = run([*FAST, "--refine", "none", "--seed", "7", "--workers", workers,
+        proc = run([*FAST, "--refine", refine, "--seed", "7", "--workers", workers,
                     "--out", str(out)], tmp_path)
         assert proc.returncode == 0, proc.stderr
         outs.append((out / "plan.yaml").read_bytes())
     assert outs[0] == outs[1]
     plan = yaml.safe_load(outs[0])
     assert plan["version"] == 1 and plan["seed"] == 7
+    assert plan["search"]["method"] == ("de" if refine == "none" else "de+casadi")
     assert [r["shape"] for r in plan["robots"]] == ["tri", "tri", "sq", "hex"]
     assert set(plan["objective"]) >= {"weights", "f", "alpha", "beta", "gamma", "delta", "eta",
                                       "tau"}
