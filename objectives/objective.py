@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from geometry import Map, Patrol, Sensing
-from geometry.errors import InputError, describe
+from geometry.errors import InputError
 from geometry.sensing import SHAPE_SIDES, edge_length_bounds, shape_sides
 
 from .metrics import DEFAULT_CLEARANCE, Metrics, check_weights, metrics

@@ -17,12 +17,12 @@ from typing import Any, NoReturn
 from geometry import Sensing, load_map
 from geometry.errors import InputError, cli_errors, describe
 from geometry.maps import PAPER_MAP
-from geometry.sensing import SHAPE_SIDES, sensing_range
+from geometry.sensing import SHAPE_SIDES
 
 from .design import DesignOptions, design, fits_map
 from .exports import export_plan
 from .figure import draw_plan
-from .plan import write_plan
+from .plan import rotation_deg, write_plan
 
 __all__ = ["main", "parse_args"]
 
@@ -166,7 +166,7 @@ def _table(plan: Any) -> str:
         p = r.patrol
         share = region.intersection(plan.world.free).area / area
         lines.append(f"{r.id:<8} {p.shape:<5} ({p.centroid[0]:7.2f},{p.centroid[1]:7.2f}) "
-                     f"{math.degrees(p.rotation % (2 * math.pi / p.n)):8.2f} "
+                     f"{rotation_deg(p):8.2f} "
                      f"{p.edge_length:8.2f} {region.area:9.1f} {100 * share:7.1f}%")
     lines.append(f"swarm: f={m.f:.4f}  alpha={m.alpha:.3f}  beta={m.beta:.3f}  "
                  f"gamma={m.gamma:.3f}  delta={m.delta:.3f}  eta={m.eta:.3g}  tau={m.tau:.3f}")

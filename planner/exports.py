@@ -31,7 +31,7 @@ from geometry.errors import InputError
 from geometry.maps import GeoOrigin, map_to_geodetic
 
 from .atomic import atomic_write_text
-from .plan import Plan, RobotPlan
+from .plan import Plan, RobotPlan, rotation_deg
 
 __all__ = [
     "ExportReport",
@@ -131,7 +131,7 @@ def _route_properties(robot: RobotPlan, frame: str) -> dict[str, Any]:
         "shape": p.shape,
         "edge_length_m": _round(p.edge_length),
         # Same convention as plan.yaml: ω reduced to [0, 2π/n), in degrees.
-        "rotation_deg": _round(math.degrees(p.rotation % (2.0 * math.pi / p.n))),
+        "rotation_deg": _round(rotation_deg(p)),
         "frame": frame,
     }
 

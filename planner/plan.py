@@ -24,7 +24,7 @@ from objectives import Metrics
 
 from .atomic import atomic_write_text
 
-__all__ = ["PLAN_VERSION", "RobotPlan", "Plan", "package_version", "plan_to_dict", "dump_plan",
+__all__ = ["PLAN_VERSION", "RobotPlan", "Plan", "package_version", "plan_to_dict", "rotation_deg", "dump_plan",
            "write_plan"]
 
 PLAN_VERSION = 1
@@ -97,6 +97,15 @@ class Plan:
         return cls(world, sensing, tuple(weights), metrics, robots, seed, dict(search or {}))
 
 
+def rotation_deg(patrol: Patrol) -> float:
+    """The patrol's rotation as files state it: degrees in [0, 360).
+
+    Not folded into [0, 360/n): the fold would name the same polygon but start it at
+    another vertex, and the files promise waypoints from vertex 0 of this rotation.
+    """
+    return math.degrees(patrol.rotation % (2 * math.pi))
+
+
 def _f(v: float, nd: int = 6) -> float:
     """Round for the file: stable text across platforms, far below any distance that matters."""
     out = round(float(v), nd)
@@ -113,7 +122,7 @@ def plan_to_dict(plan: Plan) -> dict[str, Any]:
             "id": r.id,
             "shape": p.shape,
             "centroid": [_f(p.centroid[0]), _f(p.centroid[1])],
-            "rotation_deg": _f(math.degrees(p.rotation % (2 * math.pi / p.n))),
+            "rotation_deg": _f(rotation_deg(p)),
             "edge_length_m": _f(p.edge_length),
             "antenna_offsets_deg": [_f(math.degrees(o)) for o in r.antenna_offsets],
             "waypoints": [[_f(x), _f(y)] for x, y in r.waypoints],

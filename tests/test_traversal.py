@@ -267,7 +267,6 @@ def test_directional_square_emitter_on_inward_boresight(r):
 
 def test_directional_turn_line_passes_through_vertex():
     p = Patrol("sq", (0.0, 0.0), 0.0, 10.0)
-    offsets = antenna_offsets("sq", "directional")
     w = p.waypoints
     # Mid-turn at vertex 1 the heading is −45°; the inward antenna (−45°) then looks due
     # south.

@@ -1,0 +1,298 @@
+"""Reading ``plan.yaml``: the map, sensing model and patrols a plan file describes.
+
+``plan.yaml`` is written by ``plan-routes`` (:func:`planner.plan.write_plan`) and read by the
+localizer and the validation simulator.  The reader lives here, in ``geometry``, because
+``localize`` and ``studies`` both need it and neither may import the other (nor does
+``localize`` import ``planner``).
+
+Only the fields the readers need are validated; the rest (``objective``, ``generator``,
+``seed``, ``search``) is ignored, so later additions to the writer do not break old
+readers.  The fields read are::
+
+    version: 1
+    map: {boundary, obstacles, geo_origin}          # the native map form
+    sensing: {antenna, gain_dbi, sensing_range_m, threshold_dbm, theta_min_deg?}
+    robots:
+      - {id, shape, centroid, rotation_deg, edge_length_m, antenna_offsets_deg, waypoints}
+
+Every problem raises :class:`~geometry.errors.InputError` (a :class:`MapError` for the
+``map`` section, a :class:`ShapeError` for an unknown shape) with a one-line message naming
+the file, the field (``robots[1].waypoints``) and what was expected and found.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import yaml
+
+from .errors import InputError, MapError, ShapeError, describe
+from .maps import Map, _native_kind, _NativeModel, _validate, map_from_polygons
+from .sensing import DEFAULT_THETA_MIN, SHAPE_SIDES, Sensing
+from .shapes import Patrol
+
+__all__ = ["PLAN_FILE_VERSION", "WAYPOINT_TOLERANCE", "PlanFile", "load_plan"]
+
+#: The ``version`` this reader understands.
+PLAN_FILE_VERSION = 1
+
+#: Largest distance (metres) between a waypoint in the file and the vertex rebuilt from
+#: ``centroid``, ``rotation_deg`` and ``edge_length_m``.  The writer rounds to 1e-6.
+WAYPOINT_TOLERANCE = 1e-3
+
+
+@dataclass(frozen=True)
+class PlanFile:
+    """What a reader needs from a ``plan.yaml``.
+
+    Attributes
+    ----------
+    world
+        The map the plan was designed on (``source`` is the plan path).
+    sensing
+        The receiver model of the plan.
+    robot_ids
+        Robot ids, in file order, unique.
+    patrols
+        One patrol per robot, in file order.  Vertex 0 of each is the file's first waypoint
+        (the rotation is unfolded when the file's waypoints start at another vertex).
+    antenna_offsets
+        Per robot, the boresight offset of each antenna from the heading, radians
+        (``(0.0,)`` for omni).
+    source
+        The path the plan was read from.
+    """
+
+    world: Map
+    sensing: Sensing
+    robot_ids: tuple[str, ...]
+    patrols: tuple[Patrol, ...]
+    antenna_offsets: tuple[tuple[float, ...], ...]
+    source: str
+
+
+# --------------------------------------------------------------------------- helpers
+
+
+def _one(text: Any) -> str:
+    return " ".join(str(text).split())
+
+
+def _err(source: str, field: str, expected: str, found: str, cls: type[InputError] = InputError
+         ) -> InputError:
+    return cls(_one(source), _one(field), _one(expected), _one(found))
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _number(source: str, field: str, value: Any, *, what: str = "a finite number",
+            check: Any = None) -> float:
+    if not _is_number(value) or not math.isfinite(float(value)):
+        raise _err(source, field, what, describe(value))
+    v = float(value)
+    if check is not None and not check(v):
+        raise _err(source, field, what, describe(value))
+    return v
+
+
+def _pair(source: str, field: str, value: Any) -> tuple[float, float]:
+    what = "an [x, y] pair of finite numbers"
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise _err(source, field, what, describe(value))
+    if not all(_is_number(v) and math.isfinite(float(v)) for v in value):
+        raise _err(source, field, what, describe(value))
+    return float(value[0]), float(value[1])
+
+
+def _mapping(source: str, field: str, value: Any, what: str) -> dict[str, Any]:
+    if not isinstance(value, dict):
+        raise _err(source, field, what, describe(value))
+    return value
+
+
+def _require(source: str, owner: dict[str, Any], prefix: str, key: str) -> Any:
+    if key not in owner:
+        field = f"{prefix}.{key}" if prefix else key
+        raise _err(source, field, f"the required key {key!r}", "no such key")
+    return owner[key]
+
+
+def _read_mapping(path: str | os.PathLike[str]) -> dict[str, Any]:
+    source = str(path)
+    try:
+        with open(path, encoding="utf-8-sig") as handle:
+            text = handle.read()
+    except FileNotFoundError:
+        raise _err(source, "", "an existing plan file", "no such file") from None
+    except IsADirectoryError:
+        raise _err(source, "", "a plan file", "a directory") from None
+    except UnicodeDecodeError as exc:
+        raise _err(source, "", "a UTF-8 text file",
+                   f"undecodable byte 0x{exc.object[exc.start]:02x} at offset {exc.start}") from None
+    except OSError as exc:
+        raise _err(source, "", "a readable plan file", exc.strerror or str(exc)) from None
+    try:
+        data = yaml.safe_load(text)
+    except yaml.MarkedYAMLError as exc:
+        mark = exc.problem_mark or exc.context_mark
+        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        raise _err(source, where, "valid YAML", exc.problem or exc.context or "a syntax error") from None
+    except yaml.YAMLError as exc:
+        raise _err(source, "", "valid YAML", str(exc)) from None
+    if data is None:
+        raise _err(source, "", "a plan.yaml mapping (version, map, sensing, robots)", "an empty file")
+    if not isinstance(data, dict):
+        raise _err(source, "", "a plan.yaml mapping (version, map, sensing, robots)",
+                   f"a {type(data).__name__}: {describe(data)}")
+    return data
+
+
+# --------------------------------------------------------------------------- sections
+
+
+def _map(source: str, data: dict[str, Any]) -> Map:
+    raw = _mapping(source, "map", _require(source, data, "", "map"),
+                   "a mapping with boundary and optional obstacles, geo_origin")
+    model = _validate(_NativeModel, raw, source, _native_kind, prefix="map")
+    origin = model.geo_origin.build() if model.geo_origin is not None else None
+    try:
+        return map_from_polygons(model.boundary, model.obstacles or (), geo_origin=origin,
+                                 source=source)
+    except MapError as exc:
+        field = f"map.{exc.field}" if exc.field else "map"
+        raise _err(exc.source, field, exc.expected, exc.found, MapError) from None
+
+
+def _sensing(source: str, data: dict[str, Any]) -> Sensing:
+    raw = _mapping(source, "sensing", _require(source, data, "", "sensing"),
+                   "a mapping with antenna, gain_dbi, sensing_range_m, threshold_dbm")
+    antenna = _require(source, raw, "sensing", "antenna")
+    if antenna not in ("omni", "directional"):
+        raise _err(source, "sensing.antenna", "omni or directional", describe(antenna))
+    gain = _number(source, "sensing.gain_dbi", _require(source, raw, "sensing", "gain_dbi"),
+                   what="0 for an omni antenna" if antenna == "omni" else "a finite gain > 0 dBi",
+                   check=(lambda v: v == 0.0) if antenna == "omni" else (lambda v: v > 0.0))
+    range_m = _number(source, "sensing.sensing_range_m",
+                      _require(source, raw, "sensing", "sensing_range_m"),
+                      what="a finite range > 0 m", check=lambda v: v > 0.0)
+    threshold = _number(source, "sensing.threshold_dbm",
+                        _require(source, raw, "sensing", "threshold_dbm"))
+    theta_min = DEFAULT_THETA_MIN
+    if raw.get("theta_min_deg") is not None:
+        theta_min = math.radians(_number(source, "sensing.theta_min_deg", raw["theta_min_deg"],
+                                         what="an angle in (0, 90) degrees",
+                                         check=lambda v: 0.0 < v < 90.0))
+    return Sensing(antenna, range_m, gain, threshold, theta_min)
+
+
+def _patrol(source: str, field: str, shape: str, centroid: tuple[float, float],
+            rotation: float, edge: float, waypoints: np.ndarray) -> Patrol:
+    """The patrol whose vertex 0 is the file's first waypoint, or an InputError."""
+    n = SHAPE_SIDES[shape]
+    best: tuple[float, int] | None = None
+    for j in range(n):
+        # The writer folds the rotation into [0, 2π/n); the same polygon with its
+        # vertices renumbered is the rotation plus a multiple of 2π/n.
+        p = Patrol(shape, centroid, rotation + 2.0 * math.pi * j / n, edge)
+        off = np.hypot(*(p.waypoints - waypoints).T)
+        worst = float(off.max())
+        if worst <= WAYPOINT_TOLERANCE:
+            return p
+        if best is None or worst < best[0]:
+            best = (worst, int(np.argmax(off)))
+    assert best is not None
+    raise _err(source, field,
+               f"the {n} vertices of the {shape} given by centroid, rotation_deg and "
+               f"edge_length_m, clockwise, within {WAYPOINT_TOLERANCE:g} m",
+               f"waypoint {best[1]} off by {best[0]:.4g} m")
+
+
+def _robot(source: str, k: int, raw: Any, antenna: str) -> tuple[str, Patrol, tuple[float, ...]]:
+    prefix = f"robots[{k}]"
+    r = _mapping(source, prefix, raw, "a robot mapping (id, shape, centroid, rotation_deg, "
+                 "edge_length_m, antenna_offsets_deg, waypoints)")
+    rid = _require(source, r, prefix, "id")
+    if not isinstance(rid, (str, int)) or isinstance(rid, bool) or not str(rid).strip() \
+            or any(c in str(rid) for c in "\r\n"):
+        raise _err(source, f"{prefix}.id", "a non-empty one-line robot id", describe(rid))
+    shape = _require(source, r, prefix, "shape")
+    if not isinstance(shape, str) or shape not in SHAPE_SIDES:
+        raise _err(source, f"{prefix}.shape", "one of tri, sq, hex", describe(shape), ShapeError)
+    n = SHAPE_SIDES[shape]
+    centroid = _pair(source, f"{prefix}.centroid", _require(source, r, prefix, "centroid"))
+    rotation = math.radians(_number(source, f"{prefix}.rotation_deg",
+                                    _require(source, r, prefix, "rotation_deg")))
+    edge = _number(source, f"{prefix}.edge_length_m", _require(source, r, prefix, "edge_length_m"),
+                   what="a finite length > 0 m", check=lambda v: v > 0.0)
+    raw_off = _require(source, r, prefix, "antenna_offsets_deg")
+    want = "a list of one offset (0) for an omni antenna" if antenna == "omni" else \
+        "a non-empty list of finite offsets in degrees"
+    if not isinstance(raw_off, (list, tuple)) or not raw_off or \
+            (antenna == "omni" and len(raw_off) != 1):
+        raise _err(source, f"{prefix}.antenna_offsets_deg", want, describe(raw_off))
+    offsets = tuple(math.radians(_number(source, f"{prefix}.antenna_offsets_deg[{i}]", v))
+                    for i, v in enumerate(raw_off))
+    raw_wp = _require(source, r, prefix, "waypoints")
+    if not isinstance(raw_wp, (list, tuple)) or len(raw_wp) != n:
+        found = f"{len(raw_wp)} points" if isinstance(raw_wp, (list, tuple)) else describe(raw_wp)
+        raise _err(source, f"{prefix}.waypoints", f"a list of {n} [x, y] points for a {shape}",
+                   found)
+    wp = np.array([_pair(source, f"{prefix}.waypoints[{i}]", v) for i, v in enumerate(raw_wp)])
+    patrol = _patrol(source, f"{prefix}.waypoints", shape, centroid, rotation, edge, wp)
+    return str(rid), patrol, offsets
+
+
+# --------------------------------------------------------------------------- entry point
+
+
+def load_plan(path: str | os.PathLike[str]) -> PlanFile:
+    """Read and validate a ``plan.yaml``.
+
+    Parameters
+    ----------
+    path
+        The plan file, as written by ``plan-routes``.
+
+    Returns
+    -------
+    PlanFile
+        The map, sensing model, robot ids, patrols and antenna offsets (radians).
+
+    Raises
+    ------
+    InputError
+        The file is missing, not YAML, not a mapping, of another ``version``, or a field
+        the readers need is missing or unusable -- including waypoints that disagree (by
+        more than 1e-3 m) with the patrol given by the robot's centroid, rotation and
+        edge length.  The one-line message names the file and the field.
+    """
+    source = str(path)
+    data = _read_mapping(path)
+    version = _require(source, data, "", "version")
+    if not isinstance(version, int) or isinstance(version, bool) or version != PLAN_FILE_VERSION:
+        raise _err(source, "version", f"{PLAN_FILE_VERSION} (the plan format this reader knows)",
+                   describe(version))
+    world = _map(source, data)
+    sensing = _sensing(source, data)
+    robots = _require(source, data, "", "robots")
+    if not isinstance(robots, list) or not robots:
+        raise _err(source, "robots", "a non-empty list of robots", describe(robots))
+    ids: list[str] = []
+    patrols: list[Patrol] = []
+    offsets: list[tuple[float, ...]] = []
+    for k, raw in enumerate(robots):
+        rid, patrol, off = _robot(source, k, raw, sensing.antenna)
+        if rid in ids:
+            raise _err(source, f"robots[{k}].id", "an id unique in the plan",
+                       f"{rid!r}, also robots[{ids.index(rid)}].id")
+        ids.append(rid)
+        patrols.append(patrol)
+        offsets.append(off)
+    return PlanFile(world=world, sensing=sensing, robot_ids=tuple(ids), patrols=tuple(patrols),
+                    antenna_offsets=tuple(offsets), source=source)
