@@ -26,7 +26,7 @@ def default_maxiter(sensing: Sensing) -> int:
     generations of 64 fit; directional ones still go through the GEOS reference
     (~240 ms each), so only a handful of generations do.
     """
-    return 2000 if sensing.antenna == "omni" else 6
+    return 2000 if sensing.antenna == "omni" else 3
 
 
 @dataclass(frozen=True)
