@@ -1,0 +1,110 @@
+"""Robust against paper estimator on simulated logs over the protocol's 8 scenarios.
+
+For each plan folder given (made by ``plan-routes``; see PROTOCOL.md), ``--trials`` emitters
+are drawn as the protocol says: position uniform in the free map, Pt ~ U[20, 30] dBm,
+f ~ U[0.4, 2.4] GHz, σ = 0.5 dB, sensitivity −30 dBm, one lap.  The same log of each trial
+is localized by both estimators.  Prints a markdown table per scenario and estimator:
+success rate, mean and median error of the successes, share with error < 2 m, and (robust)
+how often the reported 95 % ellipse holds the truth; then the issue's ratios.
+
+    python benchmarks/bench_localize.py PLAN_DIR [PLAN_DIR ...] [--trials 100] [--seed 0]
+        [--shadowing 0] [--dropout 0] [--pose-noise 0] [--heading-noise 0] [--sensitivity -30]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import shapely
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from geometry.planfile import load_plan  # noqa: E402
+from localize.logs import RssLog  # noqa: E402
+from localize.pipeline import localize  # noqa: E402
+from localize.solve import RobustSolver  # noqa: E402
+from studies.simulate import Emitter, SimOptions, simulate_log  # noqa: E402
+
+
+def draw_emitters(world, n: int, rng: np.random.Generator) -> list[Emitter]:
+    x0, y0, x1, y1 = world.bounds
+    out: list[Emitter] = []
+    while len(out) < n:
+        p = rng.uniform([x0, y0], [x1, y1])
+        if shapely.contains_xy(world.free, p[0], p[1]):
+            out.append(Emitter(float(p[0]), float(p[1]), float(rng.uniform(20, 30)),
+                               float(rng.uniform(0.4e9, 2.4e9))))
+    return out
+
+
+def inside_ellipse(est, truth) -> bool:
+    if est.covariance is None:
+        return False
+    d = np.array([truth.x - est.x, truth.y - est.y])
+    return float(d @ np.linalg.solve(np.asarray(est.covariance), d)) <= 5.991
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("plans", nargs="+")
+    ap.add_argument("--trials", type=int, default=100)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--shadowing", type=float, default=0.0)
+    ap.add_argument("--dropout", type=float, default=0.0)
+    ap.add_argument("--pose-noise", type=float, default=0.0)
+    ap.add_argument("--heading-noise", type=float, default=0.0)
+    ap.add_argument("--sensitivity", type=float, default=-30.0)
+    args = ap.parse_args()
+    options = SimOptions(shadowing_db=args.shadowing, dropout=args.dropout,
+                         pose_noise_m=args.pose_noise, heading_noise_rad=args.heading_noise,
+                         sensitivity_dbm=args.sensitivity)
+    solver = RobustSolver()
+    print("| scenario | estimator | success | mean error | median error | error < 2 m | "
+          "95 % ellipse holds truth |")
+    print("|---|---|---|---|---|---|---|")
+    summary = []
+    t_start = time.perf_counter()
+    for k, folder in enumerate(args.plans):
+        plan = load_plan(Path(folder) / "plan.yaml")
+        rng = np.random.default_rng([args.seed, k])
+        emitters = draw_emitters(plan.world, args.trials, rng)
+        res = {"paper": [], "robust": []}
+        for j, em in enumerate(emitters):
+            cols = simulate_log(plan, em, options, rng=np.random.default_rng([args.seed, k, j]))
+            log = RssLog.from_columns(cols, source=f"trial{j}")
+            for est_name in ("paper", "robust"):
+                loc = localize(log, plan=plan, estimator=est_name, solver=solver)
+                e = loc.estimate
+                err = float(np.hypot(e.x - em.x, e.y - em.y)) if e.success else None
+                res[est_name].append((e.success, err, e.success and inside_ellipse(e, em)
+                                      if est_name == "robust" else None))
+        name = Path(folder).name
+        for est_name in ("paper", "robust"):
+            rows = res[est_name]
+            errs = [r[1] for r in rows if r[0]]
+            succ = 100.0 * len(errs) / len(rows)
+            mean = statistics.fmean(errs) if errs else float("nan")
+            med = statistics.median(errs) if errs else float("nan")
+            lt2 = 100.0 * sum(e < 2 for e in errs) / len(rows)
+            cover = (f"{100.0 * sum(bool(r[2]) for r in rows if r[0]) / len(errs):.0f} %"
+                     if est_name == "robust" and errs else "")
+            print(f"| {name} | {est_name} | {succ:.0f} % | {mean:.2f} m | {med:.2f} m | "
+                  f"{lt2:.0f} % | {cover} |", flush=True)
+            summary.append((name, est_name, succ, mean))
+    print(f"\n{len(args.plans) * args.trials} trials in {time.perf_counter() - t_start:.0f} s")
+    print("\n| scenario | robust/paper mean error | success robust − paper (points) |")
+    print("|---|---|---|")
+    for name in dict.fromkeys(s[0] for s in summary):
+        p = next(s for s in summary if s[0] == name and s[1] == "paper")
+        r = next(s for s in summary if s[0] == name and s[1] == "robust")
+        print(f"| {name} | {r[3] / p[3]:.2f} | {r[2] - p[2]:+.0f} |")
+
+
+if __name__ == "__main__":
+    main()

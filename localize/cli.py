@@ -1,0 +1,133 @@
+"""``localize-emitter``: estimate the emitter position from one or more RSS logs.
+
+::
+
+    localize-emitter LOG.csv [LOG.csv ...] [--map MAP] [--plan plan.yaml]
+                     [--estimator paper|robust] [--json] [--plot FILE]
+
+Every argument, the map, the plan and every log are read and validated before any output,
+so bad input ends as one stderr line (file, row and column for a log), exit status 2, and
+nothing written.  A valid log that yields fewer than two lines is not an error: its result
+is ``success: false`` with the reason, exit status 0.
+
+Output, in input order: one readable line per log, or with ``--json`` one JSON object per
+log per line (DESIGN.md's estimate fields plus ``cep50_m``, ``reason`` and ``estimator``).
+``--plot FILE`` (one log only) also writes a PNG of the map, the routes, the lines, the
+estimate and its 95 % ellipse.  One :class:`~localize.solve.RobustSolver` serves all logs.
+
+The map is ``--map`` when given, else the plan's map, else none (then success only needs
+two lines).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any, NoReturn
+
+from geometry.errors import InputError, cli_errors, describe
+from geometry.maps import load_map
+from geometry.planfile import load_plan
+
+from .logs import read_log
+from .pipeline import ESTIMATORS, Located, localize
+from .solve import RobustSolver
+
+__all__ = ["main", "parse_args", "summary_line"]
+
+PROG = "localize-emitter"
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message: str) -> NoReturn:
+        # argparse prints usage plus the error; the contract is one line.
+        raise InputError(PROG, "arguments", "valid arguments (see --help)", message)
+
+
+def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
+    """Parse and check the command line (not the files); raises InputError."""
+    p = _Parser(prog=PROG, description="Estimate a concealed emitter's position from RSS logs.")
+    p.add_argument("logs", nargs="+", metavar="LOG.csv", help="RSS log(s), DESIGN.md CSV")
+    p.add_argument("--map", default=None,
+                   help="map file (native YAML, ROS map_server YAML or GeoJSON); "
+                        "default: the plan's map, or none")
+    p.add_argument("--plan", default=None, help="plan.yaml written by plan-routes (optional)")
+    p.add_argument("--estimator", default="robust",
+                   help="paper (raw maxima, least squares) or robust (default)")
+    p.add_argument("--json", action="store_true", help="JSON Lines, one object per log")
+    p.add_argument("--plot", default=None, metavar="FILE",
+                   help="write a PNG of the result (only with exactly one log)")
+    a = p.parse_args(argv)
+    if a.estimator not in ESTIMATORS:
+        raise InputError("--estimator", "", "paper or robust", describe(a.estimator))
+    if a.plot is not None:
+        if len(a.logs) != 1:
+            raise InputError("--plot", "", "exactly one LOG.csv with --plot",
+                             f"{len(a.logs)} logs")
+        out = Path(a.plot)
+        if out.is_dir():
+            raise InputError("--plot", "", "a PNG file path", f"a folder at {out}")
+        if not (out.parent if str(out.parent) else Path(".")).is_dir():
+            raise InputError("--plot", "", "a file in an existing folder",
+                             f"no folder {out.parent}")
+    return a
+
+
+def _fmt(v: float | None, digits: int = 3) -> str:
+    return "-" if v is None else f"{v:.{digits}f}"
+
+
+def summary_line(name: str, located: Located, estimator: str) -> str:
+    """One readable line for one log's result."""
+    e = located.estimate
+    head = f"{name}: {'success' if e.success else 'no success'} ({estimator})"
+    parts = [head, f"x={_fmt(e.x)} m", f"y={_fmt(e.y)} m", f"lines used={e.lines_used}"]
+    if e.ellipse95 is not None:
+        el = e.ellipse95
+        parts.append(f"95% ellipse a={el['a_m']:.3f} m b={el['b_m']:.3f} m "
+                     f"angle={el['angle_deg']:.1f} deg")
+    else:
+        parts.append("95% ellipse -")
+    parts.append(f"CEP50={_fmt(e.cep50_m)} m")
+    if not e.success:
+        parts.append(f"reason: {e.reason}")
+    return "  ".join(parts)
+
+
+def _json_line(name: str, located: Located, estimator: str) -> str:
+    obj: dict[str, Any] = located.estimate.to_json_dict(name)
+    obj["estimator"] = estimator
+    return json.dumps(obj, allow_nan=False)
+
+
+def _main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of ``localize-emitter``."""
+    a = parse_args(argv)
+    plan = load_plan(a.plan) if a.plan is not None else None
+    world = load_map(a.map) if a.map is not None else (plan.world if plan is not None else None)
+    # Validate every log before any output: a bad one means nothing written.
+    logs = [read_log(path) for path in a.logs]
+    solver = RobustSolver() if a.estimator == "robust" else None
+    out = sys.stdout
+    last: Located | None = None
+    for name, log in zip(a.logs, logs):
+        last = localize(log, world=world, plan=plan, estimator=a.estimator, solver=solver)
+        out.write((_json_line(name, last, a.estimator) if a.json
+                   else summary_line(name, last, a.estimator)) + "\n")
+    out.flush()
+    if a.plot is not None and last is not None:
+        from .figure import draw_located  # noqa: PLC0415 - matplotlib only when plotting
+
+        draw_located(a.plot, last, logs[0], world=world, plan=plan, title=a.logs[0])
+    return 0
+
+
+# cli_errors names the command by the function's module; keep it "localize" under -m too.
+_main.__module__ = "localize.cli"
+main = cli_errors(_main)
+
+if __name__ == "__main__":
+    sys.exit(main())

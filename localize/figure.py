@@ -1,0 +1,159 @@
+"""A picture of one localization for people: the map, the routes, the bearing lines, the
+estimate and its 95 % error ellipse.
+
+Drawn with a bare :class:`matplotlib.figure.Figure` on the Agg canvas (no pyplot global
+state, no display) and written atomically: a temporary file in the target's folder, then
+``os.replace``.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+import os
+import tempfile
+from collections.abc import Iterable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import shapely
+
+__all__ = ["draw_located", "write_bytes_atomic"]
+
+FREE_COLOUR = "#f4f1e8"
+BOUNDARY_COLOUR = "#222222"
+LINE_COLOUR = "#1f77b4"
+WEAK_COLOUR = "#9ecae1"
+ESTIMATE_COLOUR = "#d62728"
+
+
+def write_bytes_atomic(path: str | os.PathLike[str], data: bytes) -> Path:
+    """Write ``data`` to a temporary file beside ``path``, then rename it over ``path``."""
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent or ".")
+    try:
+        mask = os.umask(0)
+        os.umask(mask)
+        os.fchmod(fd, 0o666 & ~mask)
+        with os.fdopen(fd, "wb") as fh:
+            fh.write(data)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+    return path
+
+
+def _polygons(geom: Any) -> Iterable[shapely.Polygon]:
+    if geom is None or geom.is_empty:
+        return
+    if isinstance(geom, shapely.Polygon):
+        yield geom
+    elif hasattr(geom, "geoms"):
+        for part in geom.geoms:
+            yield from _polygons(part)
+
+
+def _fill(ax: Any, geom: Any, **kwargs: Any) -> None:
+    from matplotlib.patches import PathPatch
+    from matplotlib.path import Path as MplPath
+
+    for poly in _polygons(geom):
+        verts, codes = [], []
+        for ring in (poly.exterior, *poly.interiors):
+            xy = np.asarray(ring.coords)[:, :2]
+            c = np.full(len(xy), MplPath.LINETO, dtype=np.uint8)
+            c[0], c[-1] = MplPath.MOVETO, MplPath.CLOSEPOLY
+            verts.append(xy)
+            codes.append(c)
+        ax.add_patch(PathPatch(MplPath(np.concatenate(verts), np.concatenate(codes)), **kwargs))
+
+
+def draw_located(path: str | os.PathLike[str], located: Any, log: Any, *, world: Any = None,
+                 plan: Any = None, title: str = "", dpi: int = 120) -> Path:
+    """Draw one localization as a PNG, written atomically.
+
+    Parameters
+    ----------
+    path
+        The PNG file; its folder must exist.
+    located
+        A :class:`localize.pipeline.Located` (estimate and lines).
+    log
+        The :class:`localize.logs.RssLog` it came from (its poses are drawn as tracks when
+        there is no plan).
+    world, plan
+        The map (free area filled) and plan (routes drawn), each optional.
+    """
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from matplotlib.patches import Ellipse
+
+    fig = Figure(figsize=(7.0, 6.0))
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot(1, 1, 1)
+    ax.set_aspect("equal")
+
+    xs: list[float] = [float(v) for v in log.x] if len(log) else []
+    ys: list[float] = [float(v) for v in log.y] if len(log) else []
+    if world is not None:
+        _fill(ax, world.free, facecolor=FREE_COLOUR, edgecolor=BOUNDARY_COLOUR, lw=1.0)
+        x0, y0, x1, y1 = world.bounds
+        xs += [x0, x1]
+        ys += [y0, y1]
+    if plan is not None:
+        for rid, patrol in zip(plan.robot_ids, plan.patrols):
+            w = np.asarray(patrol.waypoints, dtype=float)
+            w = np.vstack([w, w[:1]])
+            ax.plot(w[:, 0], w[:, 1], "-", lw=1.5, label=f"route {rid}")
+            ax.plot(w[0, 0], w[0, 1], "o", ms=4, color="k")
+    elif len(log):
+        for rid in log.robots():
+            rows = log.rows_of(rid)
+            ax.plot(log.x[rows], log.y[rows], "-", lw=1.0, label=f"track {rid}")
+    est = located.estimate
+    if est.x is not None:
+        xs.append(float(est.x))
+        ys.append(float(est.y))
+    for ln in located.lines:
+        xs.append(float(ln.point[0]))
+        ys.append(float(ln.point[1]))
+    if xs:
+        span = max(max(xs) - min(xs), max(ys) - min(ys), 1.0)
+        lo_x, hi_x, lo_y, hi_y = min(xs), max(xs), min(ys), max(ys)
+    else:
+        span, lo_x, hi_x, lo_y, hi_y = 1.0, 0.0, 1.0, 0.0, 1.0
+    half = 1.5 * span
+    for k, ln in enumerate(located.lines):
+        px, py = float(ln.point[0]), float(ln.point[1])
+        c, s = math.cos(float(ln.direction)), math.sin(float(ln.direction))
+        weak = math.isfinite(float(ln.sigma_m)) and float(ln.sigma_m) >= 1.0
+        ax.plot([px - half * c, px + half * c], [py - half * s, py + half * s], "-",
+                lw=0.8, color=WEAK_COLOUR if weak else LINE_COLOUR,
+                label="bearing lines" if k == 0 else None)
+        ax.plot(px, py, ".", ms=3, color=LINE_COLOUR)
+    if est.x is not None:
+        ax.plot(est.x, est.y, "x", ms=10, mew=2, color=ESTIMATE_COLOUR, label="estimate")
+        if est.ellipse95 is not None:
+            e = est.ellipse95
+            ax.add_patch(Ellipse((est.x, est.y), 2 * e["a_m"], 2 * e["b_m"],
+                                 angle=e["angle_deg"], fill=False, lw=1.5,
+                                 edgecolor=ESTIMATE_COLOUR, label="95 % ellipse"))
+    pad = 0.05 * span
+    ax.set_xlim(lo_x - pad, hi_x + pad)
+    ax.set_ylim(lo_y - pad, hi_y + pad)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    status = "success" if est.success else f"no success: {est.reason}"
+    ax.set_title(f"{title}\n{status}, {est.lines_used} line(s) used" if title else status,
+                 fontsize=9)
+    ax.legend(loc="upper right", fontsize=7)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    return write_bytes_atomic(path, buf.getvalue())
