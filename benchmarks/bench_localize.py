@@ -1,13 +1,14 @@
 """Robust against paper estimator on simulated logs over the protocol's 8 scenarios.
 
-For each plan folder given (made by ``plan-routes``; see PROTOCOL.md), ``--trials`` emitters
+For each plan given (a ``plan.yaml`` made by ``plan-routes``, or its folder; the 8 protocol
+plans used for RESULTS.md are in ``benchmarks/plans/``), ``--trials`` emitters
 are drawn as the protocol says: position uniform in the free map, Pt ~ U[20, 30] dBm,
 f ~ U[0.4, 2.4] GHz, σ = 0.5 dB, sensitivity −30 dBm, one lap.  The same log of each trial
 is localized by both estimators.  Prints a markdown table per scenario and estimator:
 success rate, mean and median error of the successes, share with error < 2 m, and (robust)
 how often the reported 95 % ellipse holds the truth; then the issue's ratios.
 
-    python benchmarks/bench_localize.py PLAN_DIR [PLAN_DIR ...] [--trials 100] [--seed 0]
+    python benchmarks/bench_localize.py benchmarks/plans/*.yaml [--trials 100] [--seed 0]
         [--shadowing 0] [--dropout 0] [--pose-noise 0] [--heading-noise 0] [--sensitivity -30]
 """
 
@@ -71,7 +72,8 @@ def main() -> None:
     summary = []
     t_start = time.perf_counter()
     for k, folder in enumerate(args.plans):
-        plan = load_plan(Path(folder) / "plan.yaml")
+        given = Path(folder)
+        plan = load_plan(given / "plan.yaml" if given.is_dir() else given)
         rng = np.random.default_rng([args.seed, k])
         emitters = draw_emitters(plan.world, args.trials, rng)
         res = {"paper": [], "robust": []}
@@ -84,7 +86,7 @@ def main() -> None:
                 err = float(np.hypot(e.x - em.x, e.y - em.y)) if e.success else None
                 res[est_name].append((e.success, err, e.success and inside_ellipse(e, em)
                                       if est_name == "robust" else None))
-        name = Path(folder).name
+        name = given.name if given.is_dir() else given.stem
         for est_name in ("paper", "robust"):
             rows = res[est_name]
             errs = [r[1] for r in rows if r[0]]
