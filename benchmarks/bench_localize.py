@@ -21,7 +21,6 @@ import time
 from pathlib import Path
 
 import numpy as np
-import shapely
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -30,18 +29,8 @@ from geometry.planfile import load_plan  # noqa: E402
 from localize.logs import RssLog  # noqa: E402
 from localize.pipeline import localize  # noqa: E402
 from localize.solve import RobustSolver  # noqa: E402
-from studies.simulate import Emitter, SimOptions, simulate_log  # noqa: E402
-
-
-def draw_emitters(world, n: int, rng: np.random.Generator) -> list[Emitter]:
-    x0, y0, x1, y1 = world.bounds
-    out: list[Emitter] = []
-    while len(out) < n:
-        p = rng.uniform([x0, y0], [x1, y1])
-        if shapely.contains_xy(world.free, p[0], p[1]):
-            out.append(Emitter(float(p[0]), float(p[1]), float(rng.uniform(20, 30)),
-                               float(rng.uniform(0.4e9, 2.4e9))))
-    return out
+from studies.simulate import SimOptions, simulate_log  # noqa: E402
+from studies.trials import draw_protocol_emitters as draw_emitters  # noqa: E402
 
 
 def inside_ellipse(est, truth) -> bool:
