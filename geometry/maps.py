@@ -22,7 +22,6 @@ import json
 import math
 import numbers
 import os
-import tempfile
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -38,7 +37,8 @@ from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError,
 from shapely.errors import GEOSException
 from shapely.geometry import MultiPolygon, Polygon
 
-from .errors import MapError, describe
+from .atomic import atomic_write_text
+from .errors import InputError, MapError, describe
 
 #: The map of the paper-reproduction protocol, shipped inside the package.
 PAPER_MAP = Path(__file__).resolve().parent / "data" / "paper.yaml"
@@ -156,12 +156,13 @@ def _ring_list(ring: shapely.LinearRing) -> list[list[float]]:
 # --------------------------------------------------------------------------- errors
 
 
-def _err(source: Any, field: str, expected: str, found: str) -> MapError:
+def _err(source: Any, field: str, expected: str, found: str,
+         cls: type[InputError] = MapError) -> InputError:
     # Messages must stay on one line whatever a parser or a file put into them.
     def one(text: Any) -> str:
         return " ".join(str(text).split())
 
-    return MapError(one(source), one(field), one(expected), one(found))
+    return cls(one(source), one(field), one(expected), one(found))
 
 
 def _format_loc(loc: Sequence[Any]) -> str:
@@ -361,42 +362,45 @@ def _ros_kind(loc: tuple[Any, ...]) -> str | None:
 # --------------------------------------------------------------------------- file reading
 
 
-def _read_text(path: PathLike) -> str:
+def _read_text(path: PathLike, kind: str = "map", cls: type[InputError] = MapError) -> str:
+    """The whole text of a ``kind`` file, or one-line errors for every way reading fails."""
     source = str(path)
     try:
         with open(path, encoding="utf-8-sig") as handle:
             return handle.read()
     except FileNotFoundError:
-        raise _err(source, "", "an existing map file", "no such file") from None
+        raise _err(source, "", f"an existing {kind} file", "no such file", cls) from None
     except IsADirectoryError:
-        raise _err(source, "", "a map file", "a directory") from None
+        raise _err(source, "", f"a {kind} file", "a directory", cls) from None
     except UnicodeDecodeError as exc:
         raise _err(source, "", "a UTF-8 text file",
-                   f"undecodable byte 0x{exc.object[exc.start]:02x} at offset {exc.start}") from None
+                   f"undecodable byte 0x{exc.object[exc.start]:02x} at offset {exc.start}",
+                   cls) from None
     except OSError as exc:
-        raise _err(source, "", "a readable map file", exc.strerror or str(exc)) from None
+        raise _err(source, "", f"a readable {kind} file", exc.strerror or str(exc), cls) from None
 
 
-def _read_yaml_mapping(path: PathLike) -> dict[str, Any]:
+def _read_yaml_mapping(path: PathLike, kind: str = "map",
+                       top: str = "a YAML mapping describing a map",
+                       cls: type[InputError] = MapError) -> dict[str, Any]:
+    """A YAML file's top-level mapping, read with the safe loader only."""
     source = str(path)
-    text = _read_text(path)
+    text = _read_text(path, kind, cls)
     try:
         data = yaml.safe_load(text)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        raise _err(source, where, "valid YAML", exc.problem or exc.context or "a syntax error") from None
+        raise _err(source, where, "valid YAML", exc.problem or exc.context or "a syntax error",
+                   cls) from None
     except yaml.YAMLError as exc:
-        raise _err(source, "", "valid YAML", str(exc)) from None
+        raise _err(source, "", "valid YAML", str(exc), cls) from None
     if data is None:
-        raise _err(source, "", "a YAML mapping describing a map", "an empty file")
+        raise _err(source, "", top, "an empty file", cls)
     if not isinstance(data, dict):
-        raise _err(source, "", "a YAML mapping (key: value lines) at the top level",
-                   f"a {type(data).__name__}: {describe(data)}")
+        raise _err(source, "", f"{top} (key: value lines) at the top level"
+                   if kind == "map" else top, f"a {type(data).__name__}: {describe(data)}", cls)
     return data
-
-
-# --------------------------------------------------------------------------- building and validation
 
 
 def _ring_array(points: Any, source: str, field: str) -> np.ndarray:
@@ -989,17 +993,7 @@ def write_geojson(map: Map, path: PathLike) -> None:
         "properties": {"source": map.source},
         "geometry": {"type": "Polygon", "coordinates": rings},
     }
-    target = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent or ".")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as handle:
-            json.dump(doc, handle, allow_nan=False)
-            handle.write("\n")
-        os.replace(tmp, target)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    atomic_write_text(path, json.dumps(doc, allow_nan=False) + "\n")
 
 
 # --------------------------------------------------------------------------- dispatch

@@ -28,10 +28,10 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import yaml
 
 from .errors import InputError, MapError, ShapeError, describe
-from .maps import Map, _native_kind, _NativeModel, _validate, map_from_polygons
+from .maps import (Map, _native_kind, _NativeModel, _read_yaml_mapping, _validate,
+                   map_from_polygons)
 from .sensing import DEFAULT_THETA_MIN, SHAPE_SIDES, Sensing
 from .shapes import Patrol
 
@@ -124,33 +124,9 @@ def _require(source: str, owner: dict[str, Any], prefix: str, key: str) -> Any:
 
 
 def _read_mapping(path: str | os.PathLike[str]) -> dict[str, Any]:
-    source = str(path)
-    try:
-        with open(path, encoding="utf-8-sig") as handle:
-            text = handle.read()
-    except FileNotFoundError:
-        raise _err(source, "", "an existing plan file", "no such file") from None
-    except IsADirectoryError:
-        raise _err(source, "", "a plan file", "a directory") from None
-    except UnicodeDecodeError as exc:
-        raise _err(source, "", "a UTF-8 text file",
-                   f"undecodable byte 0x{exc.object[exc.start]:02x} at offset {exc.start}") from None
-    except OSError as exc:
-        raise _err(source, "", "a readable plan file", exc.strerror or str(exc)) from None
-    try:
-        data = yaml.safe_load(text)
-    except yaml.MarkedYAMLError as exc:
-        mark = exc.problem_mark or exc.context_mark
-        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        raise _err(source, where, "valid YAML", exc.problem or exc.context or "a syntax error") from None
-    except yaml.YAMLError as exc:
-        raise _err(source, "", "valid YAML", str(exc)) from None
-    if data is None:
-        raise _err(source, "", "a plan.yaml mapping (version, map, sensing, robots)", "an empty file")
-    if not isinstance(data, dict):
-        raise _err(source, "", "a plan.yaml mapping (version, map, sensing, robots)",
-                   f"a {type(data).__name__}: {describe(data)}")
-    return data
+    return _read_yaml_mapping(path, kind="plan",
+                              top="a plan.yaml mapping (version, map, sensing, robots)",
+                              cls=InputError)
 
 
 # --------------------------------------------------------------------------- sections
@@ -206,7 +182,8 @@ def _patrol(source: str, field: str, shape: str, centroid: tuple[float, float],
             return p
         if best is None or worst < best[0]:
             best = (worst, int(np.argmax(off)))
-    assert best is not None
+    if best is None:  # n >= 3 candidates were scored above; unreachable
+        raise RuntimeError("no rotation candidate was scored")
     raise _err(source, field,
                f"the {n} vertices of the {shape} given by centroid, rotation_deg and "
                f"edge_length_m, clockwise, within {WAYPOINT_TOLERANCE:g} m",

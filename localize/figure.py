@@ -11,7 +11,6 @@ from __future__ import annotations
 import io
 import math
 import os
-import tempfile
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
@@ -19,35 +18,15 @@ from typing import Any
 import numpy as np
 import shapely
 
-__all__ = ["draw_located", "write_bytes_atomic"]
+from geometry.atomic import atomic_write_bytes
+
+__all__ = ["draw_located"]
 
 FREE_COLOUR = "#f4f1e8"
 BOUNDARY_COLOUR = "#222222"
 LINE_COLOUR = "#1f77b4"
 WEAK_COLOUR = "#9ecae1"
 ESTIMATE_COLOUR = "#d62728"
-
-
-def write_bytes_atomic(path: str | os.PathLike[str], data: bytes) -> Path:
-    """Write ``data`` to a temporary file beside ``path``, then rename it over ``path``."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".part", dir=path.parent or ".")
-    try:
-        mask = os.umask(0)
-        os.umask(mask)
-        os.fchmod(fd, 0o666 & ~mask)
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(data)
-            fh.flush()
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
-    return path
 
 
 def _polygons(geom: Any) -> Iterable[shapely.Polygon]:
@@ -156,4 +135,4 @@ def draw_located(path: str | os.PathLike[str], located: Any, log: Any, *, world:
     ax.legend(loc="upper right", fontsize=7)
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
-    return write_bytes_atomic(path, buf.getvalue())
+    return atomic_write_bytes(path, buf.getvalue())

@@ -643,7 +643,8 @@ def _fit_windowed(fun_full: Any, jac_full: Any, x0: np.ndarray, window: Any, min
         if np.array_equal(new, sel):
             break
         sel = new
-    assert res is not None
+    if res is None:  # the loop above runs at least once; unreachable
+        raise RuntimeError("the windowed fit never ran")
     return res, m
 
 

@@ -1,6 +1,6 @@
 """Waypoint files robots and ground stations load, written from a :class:`~planner.plan.Plan`.
 
-Every file is written through :mod:`planner.atomic`, so a reader sees either the old
+Every file is written through :mod:`geometry.atomic`, so a reader sees either the old
 file or the whole new one, never half of it.  Formats:
 
 * ``waypoints.csv`` -- ``robot,seq,x,y,yaw`` in the map frame (metres, radians);
@@ -30,7 +30,7 @@ import yaml
 from geometry.errors import InputError
 from geometry.maps import GeoOrigin, map_to_geodetic
 
-from .atomic import atomic_write_text
+from geometry.atomic import atomic_write_text
 from .plan import Plan, RobotPlan, rotation_deg
 
 __all__ = [

@@ -19,7 +19,7 @@ from matplotlib.path import Path as MplPath
 
 from geometry import Coverage, coverage as swarm_coverage
 
-from .atomic import atomic_write_bytes
+from geometry.atomic import atomic_write_bytes
 from .plan import Plan
 
 __all__ = ["draw_plan"]

@@ -22,7 +22,7 @@ from geometry import Map, Patrol, Sensing
 from geometry.sensing import antenna_offsets
 from objectives import Metrics
 
-from .atomic import atomic_write_text
+from geometry.atomic import atomic_write_text
 
 __all__ = ["PLAN_VERSION", "RobotPlan", "Plan", "package_version", "plan_to_dict", "rotation_deg", "dump_plan",
            "write_plan"]

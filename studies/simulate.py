@@ -69,7 +69,7 @@ import numpy as np
 
 from geometry.errors import InputError, describe
 from geometry.planfile import PlanFile
-from planner.atomic import atomic_write_text
+from geometry.atomic import atomic_write_text
 
 from .rf import received_power_dbm, wavelength, wrap_angle
 from .traversal import DEFAULT_EDGE_STEP, DEFAULT_TURN_STEP, traverse

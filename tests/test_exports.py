@@ -14,7 +14,7 @@ import pytest
 import yaml
 from PIL import Image
 
-import planner.atomic
+import geometry.atomic
 from geometry import GeoOrigin, Patrol, Sensing, coverage, load_map, map_from_polygons
 from geometry.errors import InputError
 from geometry.maps import geodetic_to_map
@@ -330,7 +330,7 @@ def test_export_plan_without_geo_origin(local_plan: Plan, tmp_path: Path) -> Non
 
 
 def _fail_replace(monkeypatch, after: int = 0) -> list[int]:
-    """Make ``os.replace`` in planner.atomic raise after ``after`` successful calls."""
+    """Make ``os.replace`` in geometry.atomic raise after ``after`` successful calls."""
     calls = [0]
     real = os.replace
 
@@ -340,7 +340,7 @@ def _fail_replace(monkeypatch, after: int = 0) -> list[int]:
             raise OSError(28, "No space left on device (simulated)")
         return real(src, dst)
 
-    monkeypatch.setattr(planner.atomic.os, "replace", replace)
+    monkeypatch.setattr(geometry.atomic.os, "replace", replace)
     return calls
 
 
@@ -360,7 +360,7 @@ def test_failed_write_leaves_nothing(paper_plan: Plan, tmp_path: Path, monkeypat
     calls = _fail_replace(monkeypatch)
     with pytest.raises(OSError):
         call()
-    assert calls[0] == 1  # the writer did go through planner.atomic
+    assert calls[0] == 1  # the writer did go through geometry.atomic
     assert not target.exists()
     assert leftovers(tmp_path) == []
     assert list(target.parent.iterdir()) == []
@@ -375,7 +375,7 @@ def test_failed_rewrite_keeps_old_file(paper_plan: Plan, turned_plan: Plan, tmp_
     def boom(fd):
         raise OSError(5, "I/O error (simulated)")
 
-    monkeypatch.setattr(planner.atomic.os, "fsync", boom)  # fails after the data is written
+    monkeypatch.setattr(geometry.atomic.os, "fsync", boom)  # fails after the data is written
     with pytest.raises(OSError):
         write_waypoints_csv(turned_plan, target)
     assert target.read_bytes() == before
@@ -436,7 +436,7 @@ def test_atomic_files_get_the_ordinary_mode(tmp_path):
     import os
     import stat
 
-    from planner.atomic import atomic_write_text
+    from geometry.atomic import atomic_write_text
 
     mask = os.umask(0o022)
     try:
