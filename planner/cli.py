@@ -210,6 +210,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         for note in report.notes:
             print(f"note: {note}")
         print(f"wrote {len(written)} files to {out}/")
+    if plan.metrics.eta > 0:
+        # Still written: the user may want to see it.  But a robot should not drive it.
+        print(f"plan-routes: warning: some route comes closer than {args['clearance']:g} m to a "
+              f"wall or obstacle, or leaves the map (eta = {plan.metrics.eta:.3f}); raise "
+              f"--maxiter or --popsize, or loosen --clearance", file=sys.stderr)
     return 0
 
 

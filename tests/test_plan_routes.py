@@ -91,3 +91,38 @@ def test_paper_map_is_shipped_inside_the_package():
     from geometry.maps import PAPER_MAP
 
     assert PAPER_MAP.read_bytes() == (ROOT / "examples" / "maps" / "paper.yaml").read_bytes()
+
+
+def test_infeasible_plan_is_written_with_a_warning(tmp_path, capsys, monkeypatch):
+    import dataclasses
+
+    import planner.cli as cli
+
+    real = cli.design
+
+    def infeasible(*args, **kwargs):
+        # The search's own result, with its routes declared too close to a wall.
+        res = real(*args, **kwargs)
+        m = dataclasses.replace(res.plan.metrics, eta=100.25)
+        return dataclasses.replace(res, plan=dataclasses.replace(res.plan, metrics=m))
+
+    monkeypatch.setattr(cli, "design", infeasible)
+    out = tmp_path / "out"
+    status = cli.main(["--shapes", "tri", "--maxiter", "1", "--popsize", "8", "--refine", "none",
+                       "--out", str(out), "--quiet"])
+    captured = capsys.readouterr()
+    assert status == 0
+    assert yaml.safe_load((out / "plan.yaml").read_text())["objective"]["eta"] == pytest.approx(
+        100.25, abs=1e-9)
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1 and "warning" in lines[0] and "eta = 100.250" in lines[0]
+
+
+def test_feasible_plan_has_no_warning(tmp_path, capsys):
+    from planner.cli import main
+
+    out = tmp_path / "out"
+    assert main(["--shapes", "sq", "--maxiter", "5", "--popsize", "16", "--refine", "none",
+                 "--out", str(out), "--quiet"]) == 0
+    assert yaml.safe_load((out / "plan.yaml").read_text())["objective"]["eta"] == 0
+    assert capsys.readouterr().err == ""
