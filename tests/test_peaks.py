@@ -1,20 +1,21 @@
 """Tests of localize.peaks: the paper's raw-maximum lines and the model-fitted robust lines,
 on profiles simulated with studies.rf along straight runs and turns in place.
 
-The log and run objects are minimal stand-ins with the attributes of
-:class:`localize.logs.RssLog` and :class:`localize.segments.Run` that peaks uses, so these
-tests do not depend on the log reader or the segmenter.
+Logs and runs are the real :class:`localize.logs.RssLog` and :class:`localize.segments.Run`,
+built directly from known traversals, so these tests do not depend on the segmenter.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
-from dataclasses import dataclass
 
 import numpy as np
 import pytest
 
+from localize.logs import RssLog
 from localize.peaks import BearingLine, fit_peaks, paper_lines, robust_lines
+from localize.segments import Run as SegRun
 from studies.rf import observe, received_power_dbm
 
 GAIN_DBI = 8.0
@@ -23,30 +24,16 @@ EDGE_TOL_M = 0.15  # the brief's noise-free tolerance on the peak position
 EXACT = 1e-12
 
 
-@dataclass
-class Log:
-    robot: np.ndarray
-    t: np.ndarray
-    x: np.ndarray
-    y: np.ndarray
-    yaw: np.ndarray
-    antenna: np.ndarray
-    offset: np.ndarray
-    rss: np.ndarray
+def Log(robot, t, x, y, yaw, antenna, offset, rss) -> RssLog:
+    """The real log class, built from columns."""
+    return RssLog("test", robot, t, x, y, yaw, antenna, offset, rss)
 
 
-@dataclass
-class Run:
-    robot: str
-    kind: str
-    antenna: str
-    offset: float
-    rows: np.ndarray
-    group: int
-    start: tuple[float, float] = (math.nan, math.nan)
-    end: tuple[float, float] = (math.nan, math.nan)
-    heading: float = math.nan
-    apex: tuple[float, float] = (math.nan, math.nan)
+def Run(robot: str, kind: str, antenna: str, offset: float, rows: np.ndarray, group: int,
+        start=(math.nan, math.nan), end=(math.nan, math.nan), heading: float = math.nan,
+        apex=(math.nan, math.nan)) -> SegRun:
+    """The real run class, with the geometry the peak fits do not need left NaN."""
+    return SegRun(robot, kind, antenna, offset, np.asarray(rows), group, start, end, heading, apex)
 
 
 def edge_log(a, b, emitter, *, offset=None, noise=0.0, rng=None, laps=1, sensitivity=-30.0,
@@ -261,23 +248,23 @@ def test_paper_no_line_when_the_maximum_is_an_end_reading() -> None:
     log, runs = edge_log((0, 0), (10, 0), (5.0, 3.0))
     rss = np.full(log.rss.size, -20.0)
     rss[0] = -10.0
-    assert paper_lines(Log(**{**log.__dict__, "rss": rss}), runs) == []
+    assert paper_lines(dataclasses.replace(log, rss=rss), runs) == []
     rss[0], rss[-1] = -20.0, -10.0
-    assert paper_lines(Log(**{**log.__dict__, "rss": rss}), runs) == []
+    assert paper_lines(dataclasses.replace(log, rss=rss), runs) == []
     # Missing readings still count for the run's extent: a maximum before a gap at the
     # end is interior.
     rss[-1], rss[-3:] = -20.0, np.nan
     rss[-4] = -10.0
-    (line,) = paper_lines(Log(**{**log.__dict__, "rss": rss}), runs)
+    (line,) = paper_lines(dataclasses.replace(log, rss=rss), runs)
     assert abs(along(line) - log.x[-4]) <= 1e-12
-    assert paper_lines(Log(**{**log.__dict__, "rss": np.full(rss.size, np.nan)}), runs) == []
+    assert paper_lines(dataclasses.replace(log, rss=np.full(rss.size, np.nan)), runs) == []
 
 
 def test_paper_laps_use_the_union_of_readings() -> None:
     log, runs = edge_log((0, 0), (10, 0), (5.0, 3.0), laps=2)
     rss = np.full(log.rss.size, -20.0)
     rss[101 + 30] = -10.0  # lap 2, reading 30
-    (line,) = paper_lines(Log(**{**log.__dict__, "rss": rss}), runs)
+    (line,) = paper_lines(dataclasses.replace(log, rss=rss), runs)
     assert abs(along(line) - 3.0) <= 1e-9
 
 

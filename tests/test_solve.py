@@ -7,7 +7,6 @@ from __future__ import annotations
 import json
 import math
 import time
-from dataclasses import dataclass
 
 import numpy as np
 import pytest
@@ -15,7 +14,9 @@ import shapely
 
 from geometry import Patrol, Sensing, map_from_polygons
 from geometry.planfile import PlanFile
+from localize.logs import RssLog
 from localize.peaks import BearingLine, paper_lines, robust_lines
+from localize.segments import Run
 from localize.solve import (
     CHI2_2_95,
     Estimate,
@@ -300,32 +301,6 @@ def test_to_json_dict() -> None:
 # --------------------------------------------------------------------------- end to end
 
 
-@dataclass
-class _Log:
-    robot: np.ndarray
-    t: np.ndarray
-    x: np.ndarray
-    y: np.ndarray
-    yaw: np.ndarray
-    antenna: np.ndarray
-    offset: np.ndarray
-    rss: np.ndarray
-
-
-@dataclass
-class _Run:
-    robot: str
-    kind: str
-    antenna: str
-    offset: float
-    rows: np.ndarray
-    group: int
-    start: tuple[float, float]
-    end: tuple[float, float]
-    heading: float
-    apex: tuple[float, float]
-
-
 def _plan(antenna: str, patrols: list[Patrol]) -> PlanFile:
     world = map_from_polygons([[0, 0], [40, 0], [40, 30], [0, 30]], source="e2e")
     psi = {"tri": math.pi / 6, "sq": math.pi / 4, "hex": math.pi / 3}
@@ -335,7 +310,7 @@ def _plan(antenna: str, patrols: list[Patrol]) -> PlanFile:
                     tuple(patrols), offsets, "e2e")
 
 
-def _runs_from_traversal(plan: PlanFile, laps: int) -> list[_Run]:
+def _runs_from_traversal(plan: PlanFile, laps: int) -> list[Run]:
     """The runs of a simulated log, cut from the known traversal (rows: robot, then time,
     then antenna)."""
     runs, base = [], 0
@@ -351,7 +326,7 @@ def _runs_from_traversal(plan: PlanFile, laps: int) -> list[_Run]:
                 for a in range(na):
                     rows = base + (lap * n + np.arange(bounds[s], bounds[s + 1])) * na + a
                     edge = kind == "edge"
-                    runs.append(_Run(rid, kind, "omni" if omni else f"a{a}", offsets[a], rows,
+                    runs.append(Run(rid, kind, "omni" if omni else f"a{a}", offsets[a], rows,
                                      s * na + a, tuple(w[el]) if edge else nan2,
                                      tuple(w[(el + 1) % len(w)]) if edge else nan2,
                                      float(h[el]) if edge else math.nan,
@@ -369,8 +344,7 @@ def test_end_to_end_simulated_logs(antenna: str) -> None:
     err_paper, err_robust = [], []
     for seed in range(8):
         d = simulate_log(plan, emitter, SimOptions(), rng=seed)
-        log = _Log(d["robot"], d["t"], d["x"], d["y"], d["yaw"], d["antenna"], d["offset"],
-                   d["rss_dbm"])
+        log = RssLog.from_columns(d)
         paper = paper_estimate(paper_lines(log, runs), plan.world)
         robust = solver.solve(robust_lines(log, runs), plan.world)
         assert paper.success and robust.success
