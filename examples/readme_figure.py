@@ -18,18 +18,9 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from geometry import Patrol, Sensing  # noqa: E402
+from geometry.drawing import fill_geometry  # noqa: E402
 from geometry.maps import load_map  # noqa: E402
 from geometry.observations import coverage  # noqa: E402
-
-
-def fill(ax, geom, **kw):
-    for poly in getattr(geom, "geoms", [geom]):
-        if poly.is_empty or poly.geom_type != "Polygon":
-            continue
-        x, y = poly.exterior.xy
-        ax.fill(x, y, **kw)
-        for ring in poly.interiors:
-            ax.fill(*ring.xy, color="white")
 
 
 def main() -> None:
@@ -44,11 +35,13 @@ def main() -> None:
             Patrol(p.shape, p.centroid, p.rotation, p.edge_length * f)
             for p, f in zip(patrols, (1.0, 1.0, 0.8, 1.0))]
         cov = coverage(ps, sensing)
-        fill(ax, m.free, color="0.93", zorder=0)
+        fill_geometry(ax, m.free, facecolor="0.93", edgecolor="none", zorder=0)
         ax.plot(*m.boundary.exterior.xy, color="black", lw=1.5)
-        fill(ax, shapely.intersection(cov.joint, m.free), color="0.6", alpha=0.45, zorder=1)
+        fill_geometry(ax, shapely.intersection(cov.joint, m.free), facecolor="0.6", edgecolor="none",
+                      alpha=0.45, zorder=1)
         for p, region, c in zip(ps, cov.explicit, colours):
-            fill(ax, shapely.intersection(region, m.free), color=c, alpha=0.45, zorder=2)
+            fill_geometry(ax, shapely.intersection(region, m.free), facecolor=c, edgecolor="none",
+                          alpha=0.45, zorder=2)
             ring = p.waypoints
             ax.plot([*ring[:, 0], ring[0, 0]], [*ring[:, 1], ring[0, 1]], color=c, lw=2, zorder=3)
             ax.plot(*ring[0], "o", color=c, ms=5, zorder=4)

@@ -11,14 +11,13 @@ from __future__ import annotations
 import io
 import math
 import os
-from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import shapely
 
 from geometry.atomic import atomic_write_bytes
+from geometry.drawing import fill_geometry
 
 __all__ = ["draw_located"]
 
@@ -27,31 +26,6 @@ BOUNDARY_COLOUR = "#222222"
 LINE_COLOUR = "#1f77b4"
 WEAK_COLOUR = "#9ecae1"
 ESTIMATE_COLOUR = "#d62728"
-
-
-def _polygons(geom: Any) -> Iterable[shapely.Polygon]:
-    if geom is None or geom.is_empty:
-        return
-    if isinstance(geom, shapely.Polygon):
-        yield geom
-    elif hasattr(geom, "geoms"):
-        for part in geom.geoms:
-            yield from _polygons(part)
-
-
-def _fill(ax: Any, geom: Any, **kwargs: Any) -> None:
-    from matplotlib.patches import PathPatch
-    from matplotlib.path import Path as MplPath
-
-    for poly in _polygons(geom):
-        verts, codes = [], []
-        for ring in (poly.exterior, *poly.interiors):
-            xy = np.asarray(ring.coords)[:, :2]
-            c = np.full(len(xy), MplPath.LINETO, dtype=np.uint8)
-            c[0], c[-1] = MplPath.MOVETO, MplPath.CLOSEPOLY
-            verts.append(xy)
-            codes.append(c)
-        ax.add_patch(PathPatch(MplPath(np.concatenate(verts), np.concatenate(codes)), **kwargs))
 
 
 def draw_located(path: str | os.PathLike[str], located: Any, log: Any, *, world: Any = None,
@@ -82,7 +56,7 @@ def draw_located(path: str | os.PathLike[str], located: Any, log: Any, *, world:
     xs: list[float] = [float(v) for v in log.x] if len(log) else []
     ys: list[float] = [float(v) for v in log.y] if len(log) else []
     if world is not None:
-        _fill(ax, world.free, facecolor=FREE_COLOUR, edgecolor=BOUNDARY_COLOUR, lw=1.0)
+        fill_geometry(ax, world.free, facecolor=FREE_COLOUR, edgecolor=BOUNDARY_COLOUR, lw=1.0)
         x0, y0, x1, y1 = world.bounds
         xs += [x0, x1]
         ys += [y0, y1]

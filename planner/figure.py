@@ -7,19 +7,17 @@ touches pyplot's global state or needs a display, and saved atomically.
 from __future__ import annotations
 
 import io
-from collections.abc import Iterable
 from pathlib import Path
 
 import numpy as np
-import shapely
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
-from matplotlib.patches import Patch, PathPatch
-from matplotlib.path import Path as MplPath
+from matplotlib.patches import Patch
 
 from geometry import Coverage, coverage as swarm_coverage
-
 from geometry.atomic import atomic_write_bytes
+from geometry.drawing import fill_geometry
+
 from .plan import Plan
 
 __all__ = ["draw_plan"]
@@ -28,36 +26,6 @@ FREE_COLOUR = "#f4f1e8"
 OBSTACLE_COLOUR = "#6b6b6b"
 JOINT_COLOUR = "#9a9a9a"
 BOUNDARY_COLOUR = "#222222"
-
-
-def _polygons(geom: shapely.Geometry) -> Iterable[shapely.Polygon]:
-    """The polygon parts of any shapely geometry (empty and non-areal parts dropped)."""
-    if geom is None or geom.is_empty:
-        return
-    if isinstance(geom, shapely.Polygon):
-        yield geom
-    elif hasattr(geom, "geoms"):
-        for part in geom.geoms:
-            yield from _polygons(part)
-
-
-def _polygon_path(poly: shapely.Polygon) -> MplPath:
-    """A matplotlib path of a polygon with its holes (even-odd filled correctly)."""
-    verts: list[np.ndarray] = []
-    codes: list[np.ndarray] = []
-    for ring in (poly.exterior, *poly.interiors):
-        xy = np.asarray(ring.coords)[:, :2]
-        c = np.full(len(xy), MplPath.LINETO, dtype=np.uint8)
-        c[0] = MplPath.MOVETO
-        c[-1] = MplPath.CLOSEPOLY
-        verts.append(xy)
-        codes.append(c)
-    return MplPath(np.concatenate(verts), np.concatenate(codes))
-
-
-def _fill(ax, geom: shapely.Geometry, **kwargs) -> None:
-    for poly in _polygons(geom):
-        ax.add_patch(PathPatch(_polygon_path(poly), **kwargs))
 
 
 def draw_plan(plan: Plan, path: str | Path, *, coverage: Coverage | None = None,
@@ -96,14 +64,14 @@ def draw_plan(plan: Plan, path: str | Path, *, coverage: Coverage | None = None,
     ax = fig.add_subplot(1, 1, 1)
     ax.set_aspect("equal")
 
-    _fill(ax, world.boundary, facecolor=OBSTACLE_COLOUR, edgecolor="none", zorder=0)
-    _fill(ax, free, facecolor=FREE_COLOUR, edgecolor="none", zorder=1)
-    _fill(ax, coverage.joint.intersection(free), facecolor=JOINT_COLOUR, alpha=0.45,
+    fill_geometry(ax, world.boundary, facecolor=OBSTACLE_COLOUR, edgecolor="none", zorder=0)
+    fill_geometry(ax, free, facecolor=FREE_COLOUR, edgecolor="none", zorder=1)
+    fill_geometry(ax, coverage.joint.intersection(free), facecolor=JOINT_COLOUR, alpha=0.45,
           edgecolor="none", zorder=2)
 
     colours = [f"C{k % 10}" for k in range(len(plan.robots))]
     for robot, region, colour in zip(plan.robots, coverage.explicit, colours):
-        _fill(ax, region.intersection(free), facecolor=colour, alpha=0.35, edgecolor=colour,
+        fill_geometry(ax, region.intersection(free), facecolor=colour, alpha=0.35, edgecolor=colour,
               linewidth=0.6, zorder=3)
 
     bx, by = np.asarray(world.boundary.exterior.coords)[:, :2].T
