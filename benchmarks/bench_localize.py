@@ -26,18 +26,10 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from geometry.planfile import load_plan  # noqa: E402
-from localize.logs import RssLog  # noqa: E402
-from localize.pipeline import localize  # noqa: E402
 from localize.solve import RobustSolver  # noqa: E402
-from studies.simulate import SimOptions, simulate_log  # noqa: E402
+from studies.simulate import SimOptions  # noqa: E402
 from studies.trials import draw_protocol_emitters as draw_emitters  # noqa: E402
-
-
-def inside_ellipse(est, truth) -> bool:
-    if est.covariance is None:
-        return False
-    d = np.array([truth.x - est.x, truth.y - est.y])
-    return float(d @ np.linalg.solve(np.asarray(est.covariance), d)) <= 5.991
+from studies.trials import run_trial  # noqa: E402
 
 
 def main() -> None:
@@ -67,14 +59,10 @@ def main() -> None:
         emitters = draw_emitters(plan.world, args.trials, rng)
         res = {"paper": [], "robust": []}
         for j, em in enumerate(emitters):
-            cols = simulate_log(plan, em, options, rng=np.random.default_rng([args.seed, k, j]))
-            log = RssLog.from_columns(cols, source=f"trial{j}")
-            for est_name in ("paper", "robust"):
-                loc = localize(log, plan=plan, estimator=est_name, solver=solver)
-                e = loc.estimate
-                err = float(np.hypot(e.x - em.x, e.y - em.y)) if e.success else None
-                res[est_name].append((e.success, err, e.success and inside_ellipse(e, em)
-                                      if est_name == "robust" else None))
+            fixes = run_trial(plan, em, np.random.default_rng([args.seed, k, j]),
+                              options=options, solver=solver)
+            for est_name, fix in fixes.items():
+                res[est_name].append((fix.success, fix.error_m, fix.ellipse_holds))
         name = given.name if given.is_dir() else given.stem
         for est_name in ("paper", "robust"):
             rows = res[est_name]

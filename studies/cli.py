@@ -6,7 +6,10 @@ Subcommands:
   (the contract CSV) one emitter would give, with optional shadowing, dropouts, pose noise
   and several laps (:mod:`studies.simulate`).
 
-(``paper`` and ``sweep`` are to come.)  Every argument is checked before any work starts;
+- ``paper``: the paper reproduction of ../shared/PROTOCOL.md (issue 5).
+- ``sweep``: studies of the objective's weights w1–w4 (issue 6).
+
+Every argument is checked before any work starts;
 bad input ends as one stderr line naming the argument or file and what was expected, exit
 status 2, nothing written.
 """
@@ -120,6 +123,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", metavar="COMMAND", required=True,
                            parser_class=_Parser)
     _add_simulate(sub)
+    _add_paper(sub)
+    _add_sweep(sub)
     return p
 
 
@@ -152,6 +157,20 @@ def _run_simulate(a: argparse.Namespace) -> int:
               f"{options.laps} lap(s), to {out}")
     return 0
 
+
+# --- paper (issue 5) -------------------------------------------------------------------
+
+def _add_paper(sub: Any) -> None:
+    """Register ``run-study paper`` (not yet built: no parser is added)."""
+
+
+# --- sweep (issue 6) -------------------------------------------------------------------
+
+def _add_sweep(sub: Any) -> None:
+    """Register ``run-study sweep`` (not yet built: no parser is added)."""
+
+
+# --- shared ----------------------------------------------------------------------------
 
 _PAIR = re.compile(r"^-[0-9.][0-9.eE+-]*,\s*[-+]?[0-9.][0-9.eE+-]*$")
 

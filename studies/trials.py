@@ -1,15 +1,30 @@
-"""Monte Carlo trial draws as PROTOCOL.md fixes them."""
+"""Monte Carlo trials as PROTOCOL.md fixes them: emitter draws, and one trial's fixes.
+
+Both the paper reproduction and the weight sweeps draw emitters with
+:func:`draw_protocol_emitters` and localize each simulated log with :func:`run_trial`, so
+that every estimator of a trial sees the very same log.
+"""
 
 from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 import shapely
 
 from geometry import Map
+from geometry.planfile import PlanFile
+from localize.logs import RssLog
+from localize.pipeline import ESTIMATORS, localize
+from localize.solve import Estimate, RobustSolver
 
-from .simulate import Emitter
+from .simulate import Emitter, SimOptions, simulate_log
 
-__all__ = ["draw_protocol_emitters"]
+__all__ = ["TrialOutcome", "draw_protocol_emitters", "ellipse_holds", "run_trial"]
+
+#: χ²(2) quantile at 95 %: the reported 95 % ellipse is d·Σ⁻¹·d <= this.
+CHI2_2_95 = 5.991464547107979
 
 
 def draw_protocol_emitters(world: Map, n: int, rng: np.random.Generator) -> list[Emitter]:
@@ -22,4 +37,63 @@ def draw_protocol_emitters(world: Map, n: int, rng: np.random.Generator) -> list
         if shapely.contains_xy(world.free, p[0], p[1]):
             out.append(Emitter(float(p[0]), float(p[1]), float(rng.uniform(20, 30)),
                                float(rng.uniform(0.4e9, 2.4e9))))
+    return out
+
+
+def ellipse_holds(estimate: Estimate, x: float, y: float) -> bool:
+    """Whether the estimate's 95 % error ellipse holds the point (False without one)."""
+    if estimate.covariance is None or estimate.x is None or estimate.y is None:
+        return False
+    d = np.array([x - estimate.x, y - estimate.y])
+    return float(d @ np.linalg.solve(np.asarray(estimate.covariance), d)) <= CHI2_2_95
+
+
+@dataclass(frozen=True)
+class TrialOutcome:
+    """One estimator's fix of one trial.
+
+    ``error_m`` is the distance from the estimate to the emitter for a success, else None;
+    ``ellipse_holds`` whether the reported 95 % ellipse holds the emitter (None without a
+    success)."""
+
+    estimator: str
+    success: bool
+    x: float | None
+    y: float | None
+    error_m: float | None
+    ellipse_holds: bool | None
+    lines_used: int
+
+
+def run_trial(plan: PlanFile, emitter: Emitter, rng: np.random.Generator | int, *,
+              options: SimOptions = SimOptions(), estimators: Sequence[str] = ESTIMATORS,
+              solver: RobustSolver | None = None) -> dict[str, TrialOutcome]:
+    """Simulate the plan's log for ``emitter`` once and localize it with each estimator.
+
+    Parameters
+    ----------
+    plan
+        The plan whose robots patrol.
+    emitter
+        The emitter of this trial.
+    rng
+        Seed or generator of the log's noise (the only random draw of a trial).
+    options
+        Simulator options (the protocol's defaults when omitted).
+    estimators
+        Which estimators to run on the same log.
+    solver
+        A :class:`localize.solve.RobustSolver` to reuse across trials.
+    """
+    cols = simulate_log(plan, emitter, options, rng=rng)
+    log = RssLog.from_columns(cols, source="trial")
+    solver = RobustSolver() if solver is None else solver
+    out: dict[str, TrialOutcome] = {}
+    for name in estimators:
+        est = localize(log, plan=plan, estimator=name, solver=solver).estimate
+        err = (float(np.hypot(est.x - emitter.x, est.y - emitter.y))
+               if est.success and est.x is not None and est.y is not None else None)
+        out[name] = TrialOutcome(name, bool(est.success), est.x, est.y, err,
+                                 ellipse_holds(est, emitter.x, emitter.y) if err is not None
+                                 else None, int(est.lines_used))
     return out
