@@ -83,7 +83,9 @@ def draw_located(path: str | os.PathLike[str], located: Any, log: Any, *, world:
     else:
         span, lo_x, hi_x, lo_y, hi_y = 1.0, 0.0, 1.0, 0.0, 1.0
     half = 1.5 * span
-    for k, ln in enumerate(located.lines):
+    bearings = [ln for ln in located.lines if getattr(ln, "kind", "") != "range"]
+    ranges = [ln for ln in located.lines if getattr(ln, "kind", "") == "range"]
+    for k, ln in enumerate(bearings):
         px, py = float(ln.point[0]), float(ln.point[1])
         c, s = math.cos(float(ln.direction)), math.sin(float(ln.direction))
         weak = math.isfinite(float(ln.sigma_m)) and float(ln.sigma_m) >= 1.0
@@ -91,6 +93,14 @@ def draw_located(path: str | os.PathLike[str], located: Any, log: Any, *, world:
                 lw=0.8, color=WEAK_COLOUR if weak else LINE_COLOUR,
                 label="bearing lines" if k == 0 else None)
         ax.plot(px, py, ".", ms=3, color=LINE_COLOUR)
+    # A range line only says "this far away": a short stroke at each possible anchor.
+    for k, ln in enumerate(ranges):
+        c, s = math.cos(float(ln.direction)), math.sin(float(ln.direction))
+        anchors = [ln.point] + ([ln.mirror] if getattr(ln, "mirror", None) else [])
+        for j, (px, py) in enumerate(anchors):
+            ax.plot([px - 1.5 * c, px + 1.5 * c], [py - 1.5 * s, py + 1.5 * s], "--",
+                    lw=0.8, color=LINE_COLOUR,
+                    label="fitted ranges" if k == 0 and j == 0 else None)
     if est.x is not None:
         ax.plot(est.x, est.y, "x", ms=10, mew=2, color=ESTIMATE_COLOUR, label="estimate")
         if est.ellipse95 is not None:

@@ -99,10 +99,18 @@ The robust estimator (:func:`robust_lines`)
     of flat groups gave a spurious line, fitted to a noise bump, with a standard error far
     too small.  Real peaks score from tens to hundreds.
 
-    Perpendicular uncertainty and weight, ``weight = 1/σ_perp²``:
+    Perpendicular uncertainty and weight, ``weight = 1/σ_perp²``, with the group's
+    ``floor = hypot(sigma_floor_m, jitter)``: ``sigma_floor_m`` (1 cm) for model errors,
+    and ``jitter`` the scatter of the logged positions about the run's own path
+    (perpendicular to an edge, about the spot of a turn in place), which the RSS fit
+    cannot see.  A log with exact poses keeps a 1 cm floor; one with 5 cm pose noise gets
+    about 5 cm.  (A fixed 5 cm floor made the 95 % ellipses hold the truth in 98–100 % of
+    the protocol's fixes, where the lines err by a median 2–4 cm; a fixed 1 cm floor
+    raised the median error of the directional square scenario under the issue's hard
+    conditions, 5 cm pose noise among them, from 2.68 m to 3.96 m.)
 
     * omni edge: the line's direction is exact (perpendicular to the edge); its offset is
-      the error of ``s0``, so ``σ_perp² = se(s0)² + sigma_floor_m²`` everywhere on the line;
+      the error of ``s0``, so ``σ_perp² = se(s0)² + floor²`` everywhere on the line;
     * directional edge: the direction is exact (heading + offset); moving the crossing
       ``s_c`` by δ shifts the line by ``δ·|sin ψ|``: ``σ_perp² = (se(s_c)·|sin ψ|)² + floor²``;
     * directional turn: the anchor (the vertex) is exact up to the floor and the angle has
@@ -125,13 +133,37 @@ Weak lines (``robust_lines(..., weak=True)``)
     For each group the fit rejected but the paper's rule would use, the paper's line with
     a large standard deviation (omni edges 8 m, directional edges 1.3 m, turns 0.2 rad: the
     68th percentile of those lines' errors on simulated protocol trials).  They let the
-    solver form an estimate wherever the paper would (its success rate), while fitted
-    lines dominate wherever there are any.  On 100 protocol-like omni trials (4 hand-placed
+    solver form an estimate wherever the paper would (its success rate).  With
+    ``weak=True`` they are a **fallback**: added only when the fitted lines do not already
+    hold two directions at least 15° apart (:data:`WEAK_FALLBACK_ANGLE`); ``weak="always"``
+    adds them in every case.  The fallback matters where many groups are heard but few
+    fit (sensitivity −85 dBm, shadowing): there dozens of raw-maximum lines, most of them
+    several metres off, outvoted a handful of good fitted lines (median error of the
+    directional square scenario under the issue's hard conditions, 50 trials: 6.47 m
+    always, 0.34 m as a fallback), while at the protocol's −30 dBm the two agree.  On 100 protocol-like omni trials (4 hand-placed
     patrols on the paper map, real segmenter, one lap) the paper estimator succeeded in
     88 % with mean/median error 4.78/3.79 m; robust lines alone in 47 % with 0.31/0.11 m;
     robust plus weak lines (with the default :class:`localize.solve.RobustSolver`, which
     keeps the estimate inside the map) in 88 % with 2.26/0.51 m.  Directional: paper 96 %,
     0.44/0.29 m; robust 97 %, 0.06/0.02 m; robust plus weak 98 %, 0.05/0.02 m.
+
+Range lines (``robust_lines(..., ranges=True)``)
+    The edge fits also measure how far the emitter is: ``d`` (omni, its distance from the
+    edge line; the width of the profile) and ``ρ`` (directional, its distance along the
+    boresight from the crossing).  Each accepted edge fit then also gives a *range line*
+    (``kind="range"``) through the emitter's fitted position, perpendicular to the
+    bearing line, with standard deviation ``hypot(se, sigma_floor_m)`` from the same
+    Jacobian.  On simulated protocol trials (σ = 0.5 dB) the omni ``d`` errs by a median
+    3 % with ``rms(error/se)`` 1.1–1.3; the directional ``ρ`` by 1–3 %, its outliers
+    (7–12 % beyond 3 se) almost all on fits whose bearing is off too.
+
+    An omni edge cannot tell on which side of it the emitter is, so its range line has two
+    anchors (``point`` and ``mirror``).  The side is taken from the log when its RSS levels
+    decide it: free-space loss predicts every omni reading of the log up to one common
+    level, and the side whose position fits them worse by :data:`SIDE_LEVEL_MARGIN` (in
+    noise variances, residuals truncated at 3σ) is dropped; otherwise the solver chooses
+    (:func:`localize.solve.choose_sides`) or drops the range.  Range lines are not
+    bearing lines: they never count towards the paper's "two lines" of a success.
 
 ``localize`` imports only ``geometry`` from this project; the log and run objects are used
 by attribute (``log.x``, ``run.rows``, …), see :mod:`localize.logs` and
@@ -195,6 +227,10 @@ class BearingLine:
         exactly (edges), > 0 for turn lines (their σ_perp grows with the distance from the
         anchor), NaN for the paper estimator.  An addition to the brief's fields, with a
         default, so that the solver can re-weight angular lines.
+    mirror
+        For a **range line** (``kind == "range"``, see :func:`robust_lines`): the anchor of
+        the same line on the other side of the edge, since an omni profile tells how far
+        the emitter is from the edge but not on which side; None for bearing lines.
     """
 
     point: tuple[float, float]
@@ -206,6 +242,7 @@ class BearingLine:
     kind: str
     antenna: str
     sigma_rad: float = math.nan
+    mirror: tuple[float, float] | None = None
 
     def sigma_at(self, distance: float) -> float:
         """Perpendicular standard deviation at ``distance`` metres from the anchor: the
@@ -243,6 +280,13 @@ class PeakFit:
         no fit was made.
     rms_db
         Root-mean-square residual of the fit, dB.
+    params_se
+        Standard errors of ``params`` (from the Jacobian, as ``peak_se``); empty when no
+        covariance was formed.
+    floor_m
+        The group's floor on line standard deviations, metres: ``sigma_floor_m``
+        combined with the scatter of the logged poses about the run's path (NaN when no
+        line was made).
     """
 
     robot: str
@@ -258,6 +302,8 @@ class PeakFit:
     z: float = math.nan
     params: tuple[float, ...] = ()
     rms_db: float = math.nan
+    params_se: tuple[float, ...] = ()
+    floor_m: float = math.nan
 
 
 # --------------------------------------------------------------------------- groups
@@ -305,6 +351,32 @@ class _Group:
     @property
     def omni(self) -> bool:
         return _is_omni(self.antenna)
+
+    def pose_jitter(self) -> float:
+        """Scatter (m) of the logged positions about the run's own path: perpendicular to
+        the heading on an edge, about the mean position in a turn in place; pooled over
+        the group's runs.  0 for a log with exact poses."""
+        ss, dof = 0.0, 0
+        if self.kind == "edge":
+            h = self.heading()
+            nrm = np.array([-math.sin(h), math.cos(h)])
+        for k in range(len(self.runs)):
+            m = self.run_id == k
+            if int(m.sum()) < 3:
+                continue
+            xy = np.stack([self.x[m], self.y[m]], axis=-1)
+            dev = xy - xy.mean(axis=0)
+            if self.kind == "edge":
+                ss += float(np.sum((dev @ nrm) ** 2))
+                dof += int(m.sum()) - 2  # the offset and (near-zero) slope of the path
+            else:
+                ss += 0.5 * float(np.sum(dev * dev))
+                dof += int(m.sum()) - 1
+        return math.sqrt(ss / dof) if dof > 0 else 0.0
+
+    def floor(self, st: "_Settings") -> float:
+        """The group's line floor: ``hypot(sigma_floor_m, pose jitter)``."""
+        return math.hypot(st.sigma_floor_m, self.pose_jitter())
 
     def offset(self) -> float:
         vals = [float(getattr(r, "offset", math.nan)) for r in self.runs]
@@ -544,7 +616,8 @@ def _accept(g: _Group, st: _Settings, res: Any, build: Any, *, n: int, n_fit: in
         return _reject(g, "singular fit (peak not determined)", **common)
     se = float(math.sqrt(max(cov[1, 1], 0.0)))
     z = _interior(float(p[1]), se, lo, hi)
-    common.update(peak_se=se, z=z)
+    common.update(peak_se=se, z=z,
+                  params_se=tuple(float(math.sqrt(max(v, 0.0))) for v in np.diag(cov)))
     if not (lo < p[1] < hi):
         return _reject(g, "peak outside the run", **common)
     if se >= (hi - lo) / math.sqrt(12.0):
@@ -562,13 +635,16 @@ def _accept(g: _Group, st: _Settings, res: Any, build: Any, *, n: int, n_fit: in
             if not lr >= st.min_lr:
                 return _reject(g, f"no significant peak (LR = {lr:.2f} against a straight "
                                "profile)", **common)
-    return PeakFit(g.robot, g.group, g.kind, g.antenna, build(float(p[1]), se), "ok", **common)
+    return PeakFit(g.robot, g.group, g.kind, g.antenna, build(float(p[1]), se), "ok",
+                   floor_m=g.floor(st), **common)
 
 
 def _edge_builder(g: _Group, st: _Settings, o: np.ndarray, u: np.ndarray, direction: float,
                   sin_psi: float) -> Any:
+    floor = g.floor(st)
+
     def build(peak: float, se: float) -> BearingLine:
-        sigma = math.hypot(se * sin_psi, st.sigma_floor_m)
+        sigma = math.hypot(se * sin_psi, floor)
         foot = o + peak * u
         return BearingLine(point=(float(foot[0]), float(foot[1])),
                            direction=float(_wrap(direction)), weight=1.0 / sigma**2,
@@ -798,11 +874,12 @@ def _fit_turn(g: _Group, st: _Settings) -> PeakFit:
             bk = bk - 2.0 * np.pi * round((float(np.mean(bk)) - ref) / (2.0 * np.pi))
         beta[m] = bk
     apex = g.apex()
+    floor = g.floor(st)
 
     def build(peak: float, se: float) -> BearingLine:
-        sigma = math.hypot(st.sigma_floor_m, st.turn_range_m * se)
+        sigma = math.hypot(floor, st.turn_range_m * se)
         return BearingLine(point=apex, direction=float(_wrap(peak)), weight=1.0 / sigma**2,
-                           sigma_m=st.sigma_floor_m, robot=g.robot, group=g.group,
+                           sigma_m=floor, robot=g.robot, group=g.group,
                            kind=g.kind, antenna=g.antenna, sigma_rad=se)
 
     lo, hi = float(beta.min()), float(beta.max())
@@ -854,7 +931,7 @@ def fit_peaks(
     noise_db: float = 0.5,
     gain_dbi: float = DEFAULT_DIRECTIONAL_GAIN_DBI,
     z_min: float = 0.0,
-    sigma_floor_m: float = 0.05,
+    sigma_floor_m: float = 0.01,
     turn_range_m: float = 10.0,
     min_readings: int = 8,
     lobe_window: float = 0.85,
@@ -897,7 +974,7 @@ def robust_lines(
     noise_db: float = 0.5,
     gain_dbi: float = DEFAULT_DIRECTIONAL_GAIN_DBI,
     z_min: float = 0.0,
-    sigma_floor_m: float = 0.05,
+    sigma_floor_m: float = 0.01,
     turn_range_m: float = 10.0,
     min_readings: int = 8,
     lobe_window: float = 0.85,
@@ -905,7 +982,8 @@ def robust_lines(
     min_lr: float = 6.0,
     sidelobe_check: bool = True,
     sidelobe_margin_db: float = 3.0,
-    weak: bool = False,
+    weak: bool | str = False,
+    ranges: bool = False,
 ) -> list[BearingLine]:
     """Bearing lines from model-fitted RSS peaks, one per group (laps merged).
 
@@ -924,7 +1002,8 @@ def robust_lines(
         beyond an end).
     sigma_floor_m
         Added in quadrature to every line's perpendicular standard deviation, metres
-        (pose and model errors the fit does not see).
+        (model errors the fit does not see), together with the pose jitter of the
+        group's runs (see the module notes).
     turn_range_m
         Nominal emitter distance used for the weight of turn lines, metres.
     min_readings
@@ -942,11 +1021,12 @@ def robust_lines(
         sidelobe envelope by more than the margin (dB).  Assumes the DESIGN.md pattern;
         switch it off for an antenna with strong back lobes.
     weak
-        Also return a **weak line** for each group the fit rejected but the paper's rule
-        would use (raw maximum not at an end): the paper's line with a large standard
-        deviation (:data:`WEAK_SIGMA_M`, :data:`WEAK_SIGMA_RAD`), so that the solver still
-        forms an estimate where the paper would, without letting such lines pull against
-        fitted ones.  Off by default (the brief: a monotone profile gives no line).
+        ``True``: when the fitted lines do not hold two directions 15° apart, also return
+        a **weak line** for each group the fit rejected but the paper's rule would use
+        (raw maximum not at an end): the paper's line with a large standard deviation
+        (:data:`WEAK_SIGMA_M`, :data:`WEAK_SIGMA_RAD`), so that the solver still forms an
+        estimate where the paper would.  ``"always"``: add them whatever the fitted lines.
+        Off by default (the brief: a monotone profile gives no line).
 
     Returns
     -------
@@ -954,19 +1034,108 @@ def robust_lines(
         Accepted lines in order of first appearance of their group.  See the module notes
         for the models, the rejection rules and the weights.
     """
+    if weak not in (True, False, "always"):
+        raise ValueError(f"weak must be True, False or 'always', got {weak!r}")
     fits = fit_peaks(log, runs, noise_db=noise_db, gain_dbi=gain_dbi, z_min=z_min,
                      sigma_floor_m=sigma_floor_m, turn_range_m=turn_range_m,
                      min_readings=min_readings, lobe_window=lobe_window, loss=loss,
                      min_lr=min_lr, sidelobe_check=sidelobe_check,
                      sidelobe_margin_db=sidelobe_margin_db)
     lines = [f.line for f in fits if f.line is not None]
-    if weak:
+    if weak and (weak == "always" or not _spread(lines)):
         have = {(f.robot, f.group, f.kind, f.antenna) for f in fits if f.line is not None}
         for ln in paper_lines(log, runs):
             if (ln.robot, ln.group, ln.kind, ln.antenna) in have:
                 continue
             lines.append(_weaken(ln, sigma_floor_m))
+    if ranges:
+        levels = _OmniLevels(log, noise_db)
+        lines.extend(r for f in fits if (r := _range_line(
+            f, f.floor_m if math.isfinite(f.floor_m) else sigma_floor_m, levels)) is not None)
     return lines
+
+
+#: Misfit margin (in units of the nominal noise variance) by which the RSS levels must
+#: favour one side of an edge for a range line to be placed there without the solver.
+SIDE_LEVEL_MARGIN = 25.0
+
+
+class _OmniLevels:
+    """The omni readings of a log, to tell which side of an edge an emitter is on.
+
+    For a candidate emitter position E, free-space path loss predicts every omni reading
+    up to one common level: ``RSS_i = P − 20·log10|E − p_i|``.  The misfit of E is the
+    sum over all omni readings (all robots) of the truncated squared residual
+    ``min(r_i², (3σ)²)/σ²`` with ``P`` the median offset; the two mirror candidates of a
+    range line differ most at the readings far from the edge (the rest of the patrol,
+    the other robots).
+    """
+
+    def __init__(self, log: Any, noise_db: float) -> None:
+        rss = np.asarray(log.rss, dtype=float)
+        omni = np.array([_is_omni(a) for a in np.asarray(log.antenna)], dtype=bool)
+        m = omni & np.isfinite(rss)
+        self.x = np.asarray(log.x, dtype=float)[m]
+        self.y = np.asarray(log.y, dtype=float)[m]
+        self.rss = rss[m]
+        self.noise = max(float(noise_db), 1e-3)
+
+    def misfit(self, e: np.ndarray) -> float:
+        if self.rss.size == 0:
+            return 0.0
+        pred = -_DB10 * np.log(np.maximum((self.x - e[0]) ** 2 + (self.y - e[1]) ** 2, 1e-6))
+        r = self.rss - pred
+        r = r - float(np.median(r))
+        cap = 3.0 * self.noise
+        return float(np.sum(np.minimum(r * r, cap * cap))) / self.noise**2
+
+
+#: Angle (rad) by which two fitted lines must differ for weak lines to be left out.
+WEAK_FALLBACK_ANGLE = math.radians(15.0)
+
+
+def _spread(lines: Sequence[BearingLine]) -> bool:
+    """Whether two of the lines differ in direction by WEAK_FALLBACK_ANGLE (mod π)."""
+    if len(lines) < 2:
+        return False
+    phi = np.array([ln.direction for ln in lines]) % math.pi
+    d = np.abs(phi[:, None] - phi[None, :])
+    d = np.minimum(d, math.pi - d)
+    return bool(d.max() >= WEAK_FALLBACK_ANGLE)
+
+
+def _range_line(fit: PeakFit, floor: float, levels: _OmniLevels | None = None
+                ) -> BearingLine | None:
+    """The range line of an accepted edge fit, or None.  Directional: at ``ρ`` along the
+    boresight.  Omni: at ``d`` from the edge, its side fixed when the log's RSS levels
+    favour one side by :data:`SIDE_LEVEL_MARGIN`, else both anchors are left to
+    :func:`localize.solve.choose_sides`."""
+    line = fit.line
+    if (line is None or fit.kind != "edge" or len(fit.params) != 3
+            or len(fit.params_se) != 3):
+        return None
+    d, se = float(fit.params[2]), float(fit.params_se[2])
+    if not (math.isfinite(d) and math.isfinite(se) and d > 0 and se > 0):
+        return None
+    sigma = math.hypot(se, floor)
+    n = np.array([math.cos(line.direction), math.sin(line.direction)])
+    foot = np.asarray(line.point, dtype=float)
+    near, far = foot + d * n, foot - d * n
+    mirror: tuple[float, float] | None = (float(far[0]), float(far[1]))
+    if not _is_omni(fit.antenna):
+        # ρ runs along the boresight, which points at the emitter: no mirror.
+        mirror = None
+    elif levels is not None:
+        gap = levels.misfit(far) - levels.misfit(near)
+        if gap <= -SIDE_LEVEL_MARGIN:
+            near, far = far, near
+        if abs(gap) >= SIDE_LEVEL_MARGIN:
+            mirror = None
+    return BearingLine(point=(float(near[0]), float(near[1])),
+                       direction=float(_wrap(line.direction - math.pi / 2.0)),
+                       weight=1.0 / sigma**2, sigma_m=sigma, robot=line.robot,
+                       group=line.group, kind="range", antenna=line.antenna, sigma_rad=0.0,
+                       mirror=mirror)
 
 
 #: Perpendicular standard deviation (m) of a weak line: the paper's raw-maximum line of a

@@ -11,9 +11,12 @@ Defaults
       given.  Without a plan: a log whose antennas are all ``omni`` needs no gain (the omni
       fit does not use it); a directional log is assumed to use the DESIGN.md default
       antenna, 8 dBi (:data:`geometry.sensing.DEFAULT_DIRECTIONAL_GAIN_DBI`).
-    * ``weak=True``: the robust estimator also keeps the paper's raw-maximum line, with a
-      large standard deviation, for a group its model fit rejected, so that it forms an
+    * ``weak=True``: the robust estimator falls back on the paper's raw-maximum lines,
+      with a large standard deviation, for the groups its model fit rejected when the
+      fitted lines alone do not hold two independent directions, so that it forms an
       estimate wherever the paper would (see :func:`localize.peaks.robust_lines`).
+    * ``ranges=True``: the robust estimator also uses the range lines of its edge fits
+      (the emitter's fitted distance; see :mod:`localize.peaks`).
 """
 
 from __future__ import annotations
@@ -67,7 +70,8 @@ def infer_gain_dbi(log: RssLog, plan: Any = None) -> float:
 
 def localize(log: RssLog, *, world: Any = None, plan: Any = None, estimator: str = "robust",
              solver: RobustSolver | None = None, gain_dbi: float | None = None,
-             noise_db: float = 0.5, weak: bool = True) -> Located:
+             noise_db: float = 0.5, weak: bool | str = True, ranges: bool = True
+             ) -> Located:
     """Estimate the emitter position from one validated log.
 
     Parameters
@@ -91,6 +95,8 @@ def localize(log: RssLog, *, world: Any = None, plan: Any = None, estimator: str
         Nominal receiver noise, dB (robust fits).
     weak
         Keep weak lines for rejected fits (robust estimator; see the module notes).
+    ranges
+        Add the range lines of omni edge fits (robust estimator; see the module notes).
 
     Raises
     ------
@@ -106,7 +112,8 @@ def localize(log: RssLog, *, world: Any = None, plan: Any = None, estimator: str
         lines = paper_lines(log, runs)
         return Located(paper_estimate(lines, world), lines, runs)
     gain = infer_gain_dbi(log, plan) if gain_dbi is None else float(gain_dbi)
-    lines = robust_lines(log, runs, noise_db=noise_db, gain_dbi=gain, weak=weak)
+    lines = robust_lines(log, runs, noise_db=noise_db, gain_dbi=gain, weak=weak,
+                         ranges=ranges)
     if solver is None:
         solver = RobustSolver()
     return Located(solver.solve(lines, world), lines, runs)

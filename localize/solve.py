@@ -60,18 +60,34 @@ perpendicular distance, in metres, from a position ``p`` to the line.
     estimate by about ``k·√w_o/(½·Σw)`` metres for lines spread in direction: 0.4 m for
     one outlier among eight weight-1 lines); the rejection step removes it.
 
+Range lines and the independence angle
+    Lines of ``kind == "range"`` (:mod:`localize.peaks`) enter the rows like any line but
+    do not count as bearing lines (``lines_used`` and the paper's "two lines" count only
+    bearings).  One whose side of its edge is open (a ``mirror`` anchor) is resolved first
+    by :func:`choose_sides`.  A fix also needs two of its lines (bearings or ranges) to
+    differ in direction by ``min_angle_deg`` (5°): nearly parallel lines cross wherever
+    the noise puts them, and on the protocol trials such crossings were the largest
+    errors (27 m for two lines 0.2 m from the truth).  5° rather than DESIGN.md's θmin of
+    15° because the check cost the directional hexagon scenario 4 points of success at
+    15° and 2 at 5° and 10° (50 trials); a range line usually supplies the missing
+    direction.
+
 Covariance (:class:`Estimate`)
     From the weighted normal equations at the solution, over the ``m`` lines used,
-    ``C = (AᵀWA)⁻¹ · max(1, h)``, where ``h`` is Huber's robust analogue of the reduced
+    ``C = (AᵀWA)⁻¹`` scaled as below, where ``h`` is Huber's robust analogue of the reduced
     chi-square (Huber 1981, §7.6) for the standardized residuals ``z_i = √w_i·r_i``:
     ``h = K²·[Σψ(z_i)²/(m − 2)] / [mean ψ'(z_i)]²``, ψ the Huber score (z clipped at ±k),
     ``K = 1 + (2/m)·Var(ψ')/mean(ψ')²``.  For the plain least-squares case (k → ∞) ``h`` is
     exactly the reduced chi-square ``Σ w_i r_i²/(m − 2)``; with Huber it also covers the
     lines in the linear regime (whose plain chi-square would be misleading) and includes
-    the estimator's efficiency loss.  The scaling only ever inflates: when the lines
-    scatter more than their weights claim, the covariance follows the scatter; when they
-    agree better, it keeps the claimed precision.  With two lines (no residual degrees of
-    freedom) ``C = (AᵀWA)⁻¹``.
+    the estimator's efficiency loss.  When the lines scatter more than their weights
+    claim (``h ≥ 1``) the covariance follows the scatter, ``C = (AᵀWA)⁻¹·h``; when they
+    agree better, ``h`` is pooled with the claim ``h = 1`` worth ``SCALE_PRIOR_DOF`` (4)
+    residuals, ``C = (AᵀWA)⁻¹·(4 + (m − 2)·h)/(4 + m − 2)``: a few lines agreeing by
+    chance do not shrink the ellipse much, many do.  (Never shrinking, the earlier rule,
+    made the 95 % ellipses hold the truth in up to 100 % of the protocol's fixes; pooling
+    both ways made 15 lines scattering 3× their claim hold it in only 82 %.)  With two
+    lines (no residual degrees of freedom) ``C = (AᵀWA)⁻¹``.
     The 95 % error ellipse has semi-axes ``√(5.991·λ)`` for the eigenvalues λ of C
     (5.991 = the 95 % quantile of χ²(2)) and ``angle_deg`` the direction of the major axis
     from +x, in (−90, 90].  CEP50 (radius of the circle about the estimate holding the
@@ -108,6 +124,7 @@ __all__ = [
     "line_rows",
     "paper_estimate",
     "paper_solve",
+    "choose_sides",
 ]
 
 #: 95 % quantile of the chi-square law with 2 degrees of freedom, ``−2·ln(0.05)``.
@@ -356,6 +373,118 @@ def _huber_scale(z: np.ndarray, k: float) -> float:
     return kk * kk * float(np.sum(psi * psi)) / (m - 2) / mu**2
 
 
+def _angle_spread(a: np.ndarray) -> float:
+    """Largest angle (rad, in [0, π/2]) between two of the lines with rows ``a``."""
+    if a.shape[0] < 2:
+        return 0.0
+    phi = np.arctan2(a[:, 1], -a[:, 0]) % math.pi
+    d = np.abs(phi[:, None] - phi[None, :])
+    return float(np.minimum(d, math.pi - d).max())
+
+
+def _huber_cost(z: np.ndarray, k: float) -> np.ndarray:
+    """Σ huber(z, k) over the last axis, in cvxpy's scaling (z² inside, 2k|z| − k² beyond)."""
+    a = np.abs(z)
+    return np.sum(np.where(a <= k, a * a, 2.0 * k * a - k * k), axis=-1)
+
+
+#: Most ambiguous range lines whose sides are searched jointly (2**this combinations).
+MAX_SIDE_SEARCH = 10
+#: Smallest Huber-cost margin by which one side must beat the other to be chosen.
+SIDE_MARGIN = 1.0
+
+
+def choose_sides(lines: Sequence[Any], world: Any = None, *, huber_k: float = 1.5
+                 ) -> list[Any]:
+    """Resolve the side of each range line (a line with a ``mirror`` anchor).
+
+    An omni edge tells how far the emitter is from the edge, not on which side, so its
+    range line comes with two anchors.  Every combination of sides (up to
+    :data:`MAX_SIDE_SEARCH` range lines; the rest by their own best side) is scored by
+    the Huber cost of the weighted least-squares point of all lines, a side whose anchor
+    lies more than 3 σ outside the map being ruled out.  The best combination is kept
+    for every range line whose side it decides by at least :data:`SIDE_MARGIN` over the
+    best combination with that line flipped; a range line the other lines cannot place
+    on one side is dropped.
+
+    Returns
+    -------
+    list
+        The lines, range lines re-anchored on their chosen side (``mirror`` None) or
+        removed; other lines unchanged and in their order.
+    """
+    lines = list(lines)
+    amb = [i for i, ln in enumerate(lines) if getattr(ln, "mirror", None) is not None]
+    if not amb:
+        return lines
+    a, b_near = line_rows(lines)
+    mirrored = [lines[i] for i in amb]
+    _, b_far = line_rows([_reanchor(ln, ln.mirror) for ln in mirrored])
+    w = np.array([float(ln.weight) for ln in lines])
+    sw = np.sqrt(w)
+    normal = a.T @ (w[:, None] * a)
+    if not _well_posed(normal):
+        return [ln for i, ln in enumerate(lines) if i not in set(amb)]
+    allowed = np.ones((len(amb), 2), dtype=bool)  # [near, far]
+    if world is not None:
+        free = getattr(world, "free", world)
+        for j, ln in enumerate(mirrored):
+            for side, pt in enumerate((ln.point, ln.mirror)):
+                if free.distance(Point(*pt)) > 3.0 * float(ln.sigma_m):
+                    allowed[j, side] = False
+    k = min(len(amb), MAX_SIDE_SEARCH)
+    combos = (np.arange(1 << k)[:, None] >> np.arange(k)[None, :]) & 1  # 1 = far side
+    combos = np.concatenate([combos, np.zeros((combos.shape[0], len(amb) - k), int)], 1)
+    b = np.broadcast_to(b_near, (combos.shape[0], len(lines))).copy()
+    amb_idx = np.array(amb)
+    b[:, amb_idx] = np.where(combos == 1, b_far[None, :], b_near[amb_idx][None, :])
+    p = np.linalg.solve(normal, ((b * w[None, :]) @ a).T).T  # (C, 2)
+    cost = _huber_cost(sw[None, :] * (p @ a.T - b), huber_k)
+    ok = allowed[np.arange(len(amb))[None, :], combos].all(axis=1)
+    cost = np.where(ok, cost, np.inf)
+    if not np.isfinite(cost).any():
+        return [ln for i, ln in enumerate(lines) if i not in set(amb)]
+    best = int(np.argmin(cost))
+    keep: dict[int, Any] = {}
+    for j, i in enumerate(amb):
+        side = int(combos[best, j])
+        if j < k:
+            flipped = combos[:, j] != side
+            rival = float(np.min(cost[flipped])) if flipped.any() else math.inf
+            if not rival - cost[best] >= SIDE_MARGIN:
+                continue
+        elif not allowed[j, side]:
+            continue
+        ln = mirrored[j]
+        keep[i] = _reanchor(ln, ln.mirror if side == 1 else ln.point)
+    return [keep.get(i, ln) for i, ln in enumerate(lines)
+            if i not in set(amb) or i in keep]
+
+
+def _reanchor(line: Any, point: tuple[float, float]) -> Any:
+    from dataclasses import replace  # noqa: PLC0415
+
+    return replace(line, point=(float(point[0]), float(point[1])), mirror=None)
+
+
+#: Pseudo degrees of freedom of the prior that the lines' claimed σ are right.
+SCALE_PRIOR_DOF = 4.0
+
+
+def _scale_factor(z: np.ndarray, k: float) -> float:
+    """The covariance scale from Huber's variance factor ``h`` of the residuals: ``h``
+    itself when the lines scatter more than they claim (``h ≥ 1``); when they agree
+    better (``h < 1``), ``h`` pooled with the claim ``h = 1`` worth
+    :data:`SCALE_PRIOR_DOF` residuals, ``(ν₀ + (m − 2)·h)/(ν₀ + m − 2)``."""
+    dof = max(int(z.size) - 2, 0)
+    if dof == 0:
+        return 1.0
+    h = _huber_scale(z, k)
+    if h >= 1.0:
+        return h
+    return (SCALE_PRIOR_DOF + dof * h) / (SCALE_PRIOR_DOF + dof)
+
+
 class RobustSolver:
     """Robust weighted least squares of bearing lines, one compiled cvxpy problem.
 
@@ -379,6 +508,10 @@ class RobustSolver:
         Largest number of hull edges the problem holds.
     max_pieces
         Largest triangulation searched by ``constraint="map"``.
+    min_angle_deg
+        Two of the lines must differ in direction by at least this much for a fix (5° by
+        default; see the module notes): nearly parallel lines meet far from where either
+        was measured, wherever noise puts the crossing.  0 disables.
 
     Notes
     -----
@@ -388,13 +521,17 @@ class RobustSolver:
 
     def __init__(self, max_lines: int = 32, *, huber_k: float = 1.5, reject_k: float = 4.0,
                  reweight_passes: int = 1, constraint: str = "map",
-                 max_facets: int = 32, max_pieces: int = 256) -> None:
+                 max_facets: int = 32, max_pieces: int = 256,
+                 min_angle_deg: float = 5.0) -> None:
         if constraint not in ("map", "hull", "box"):
             raise ValueError(f"constraint must be 'map', 'hull' or 'box', got {constraint!r}")
         if not (huber_k > 0 and math.isfinite(huber_k)):
             raise ValueError(f"huber_k must be a finite number > 0, got {huber_k!r}")
         if not reject_k > 0:
             raise ValueError(f"reject_k must be > 0, got {reject_k!r}")
+        if not (0.0 <= min_angle_deg < 90.0):
+            raise ValueError(f"min_angle_deg must be in [0, 90), got {min_angle_deg!r}")
+        self.min_angle = math.radians(float(min_angle_deg))
         self.huber_k = float(huber_k)
         self.reject_k = float(reject_k)
         self.reweight_passes = int(reweight_passes)
@@ -485,9 +622,14 @@ class RobustSolver:
         """
         lines = [ln for ln in lines
                  if math.isfinite(float(ln.weight)) and float(ln.weight) > 0.0]
+        if any(getattr(ln, "mirror", None) is not None for ln in lines):
+            lines = choose_sides(lines, world, huber_k=self.huber_k)
+        ranged = np.array([getattr(ln, "kind", "") == "range" for ln in lines], dtype=bool)
         m = len(lines)
-        if m < 2:
-            return Estimate(False, None, None, m, reason=f"{m} line(s); at least 2 needed")
+        bearings = m - int(ranged.sum())
+        if bearings < 2:
+            return Estimate(False, None, None, bearings,
+                            reason=f"{bearings} line(s); at least 2 needed")
         if m > self.max_lines:
             self._build(1 << (m - 1).bit_length())
         origin = np.mean([[float(ln.point[0]), float(ln.point[1])] for ln in lines], axis=0)
@@ -495,6 +637,10 @@ class RobustSolver:
         w = np.array([float(ln.weight) for ln in lines])
         if not _well_posed(a.T @ (w[:, None] * a)):
             return Estimate(False, None, None, m, reason="lines are parallel")
+        if self.min_angle > 0 and _angle_spread(a) < self.min_angle:
+            return Estimate(False, None, None, bearings, reason=(
+                f"no two lines differ in direction by {math.degrees(self.min_angle):g} "
+                "degrees or more (the crossing is not determined)"))
         hm, hv = self._constraint_rows(world, origin)
 
         q = self._solve_once(a, b, w, hm, hv)
@@ -532,15 +678,15 @@ class RobustSolver:
                 if q_new is not None:
                     q, active = q_new, keep
 
-        # Covariance: the weighted normal equations at the solution, scaled by Huber's
-        # robust analogue of the reduced chi-square when it exceeds 1.
+        # Covariance: the weighted normal equations at the solution, scaled by the
+        # residuals' scatter (_scale_factor).
         aa, ww = a[active], w[active]
         z = np.sqrt(ww) * (aa @ q - b[active])
-        used = int(active.sum())
+        used = int((active & ~ranged).sum())
         normal = aa.T @ (ww[:, None] * aa)
         cov = None
         if _well_posed(normal):
-            cov = np.linalg.inv(normal) * max(1.0, _huber_scale(z, self.huber_k))
+            cov = np.linalg.inv(normal) * _scale_factor(z, self.huber_k)
             cov = 0.5 * (cov + cov.T)
         x, y = float(q[0] + origin[0]), float(q[1] + origin[1])
         if world is not None and self.constraint == "map" and not _inside(world, x, y):
@@ -548,7 +694,7 @@ class RobustSolver:
             x, y = float(q[0] + origin[0]), float(q[1] + origin[1])
             z = np.sqrt(ww) * (aa @ q - b[active])
             if cov is not None:
-                cov = np.linalg.inv(normal) * max(1.0, _huber_scale(z, self.huber_k))
+                cov = np.linalg.inv(normal) * _scale_factor(z, self.huber_k)
                 cov = 0.5 * (cov + cov.T)
         ell, cep = _uncertainty(cov)
         ok, why = _verdict(world, x, y, used)

@@ -416,7 +416,7 @@ def test_cli_bad_input(omni, tmp_path, capsys, extra, needle) -> None:
 
 def test_cli_usage_errors(capsys, tmp_path) -> None:
     assert run_study([]) == 2  # no subcommand
-    assert run_study(["paper"]) == 2  # not there yet
+    assert run_study(["nosuch"]) == 2  # no such subcommand
     assert run_study(["simulate", "--emitter", "1,2"]) == 2  # --plan, --out missing
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 3 and all(e.startswith("run-study: error: arguments") for e in err)
