@@ -152,6 +152,10 @@ class Coverage:
     observations: Observations
 
 
+#: Directions closer than this to θmin apart count as exactly θmin apart (independent).
+ANGLE_TIE_RAD = 1e-9
+
+
 def angular_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Angle between line directions ``a`` and ``b`` modulo π, in [0, π/2]."""
     d = np.mod(np.asarray(a) - np.asarray(b), np.pi)
@@ -369,7 +373,11 @@ def pair_regions(obs: Observations, i: np.ndarray, j: np.ndarray, theta_min: flo
     turn_j = obs.is_turn[j]
 
     ff = ~turn_i & ~turn_j
-    ff[ff] = angular_distance(obs.direction[i[ff]], obs.direction[j[ff]]) >= theta_min
+    # Regular shapes at round rotations meet θmin exactly (a 30° triangle boresight
+    # against a 45° square one); the tolerance decides such ties the same way whatever the
+    # last bit of the directions computed from translated coordinates.
+    ff[ff] = (angular_distance(obs.direction[i[ff]], obs.direction[j[ff]])
+              >= theta_min - ANGLE_TIE_RAD)
     if ff.any():
         out[ff] = _intersection(obs.polygons[i[ff]], obs.polygons[j[ff]])
 
@@ -380,7 +388,7 @@ def pair_regions(obs: Observations, i: np.ndarray, j: np.ndarray, theta_min: flo
         region = _intersection(obs.polygons[t_idx], obs.polygons[f_idx])
         # The wedge only matters where the sector holds bearings within θmin of φ (mod π).
         cut = _interval_distance(obs.sweep[t_idx, 0], obs.sweep[t_idx, 1],
-                                 obs.direction[f_idx]) < theta_min
+                                 obs.direction[f_idx]) < theta_min - ANGLE_TIE_RAD
         cut &= ~shapely.is_empty(region)
         if cut.any():
             w1, w2 = _wedge_pair(obs.apex[t_idx[cut]], obs.direction[f_idx[cut]], theta_min,
@@ -404,7 +412,7 @@ def pair_regions(obs: Observations, i: np.ndarray, j: np.ndarray, theta_min: flo
             # only where that difference can come within θmin of 0 modulo π.
             si, sj = obs.sweep[i[sel]], obs.sweep[j[sel]]
             cut = _interval_distance(si[:, 0] - sj[:, 0] - sj[:, 1], si[:, 1] + sj[:, 1],
-                                     0.0) < theta_min
+                                     0.0) < theta_min - ANGLE_TIE_RAD
             if cut.any():
                 region[cut] = _apply_angle_test(region[cut], obs.apex[i[sel[cut]]],
                                                 obs.apex[j[sel[cut]]], theta_min)

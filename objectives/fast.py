@@ -59,6 +59,7 @@ import numpy as np
 import shapely
 
 from geometry.errors import InputError
+from geometry.observations import ANGLE_TIE_RAD
 from geometry.sensing import SHAPE_SIDES
 from geometry.shapes import patrol_vertices
 
@@ -226,7 +227,8 @@ class FastEvaluator:
                 if i != j and class_robot[i] == class_robot[j]:
                     n = self.sides[class_robot[i]]
                     diff = 2.0 * math.pi * (class_edge[i] - class_edge[j]) / n
-                    within[i, j] = float(_angular_distance(np.float64(diff), 0.0)) >= self.theta_min
+                    within[i, j] = (float(_angular_distance(np.float64(diff), 0.0))
+                                    >= self.theta_min - ANGLE_TIE_RAD)
         self._within = within
         self._same_robot = self.class_robot[:, None] == self.class_robot[None, :]
         # Rect-mask byte -> class-mask tables.
@@ -247,7 +249,8 @@ class FastEvaluator:
             vals = np.arange(1 << self.n_robots)
             self._e_bits_table = ((vals[:, None] >> np.arange(self.n_robots)) & 1).astype(np.int8)
         self._pow2 = 2.0 ** np.arange(nc)
-        self._sin_theta = math.sin(self.theta_min)
+        # The reference's tie rule (geometry.observations.ANGLE_TIE_RAD), in sines.
+        self._sin_theta = math.sin(self.theta_min - ANGLE_TIE_RAD)
         self._patterns: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         # Class mask -> E bits (robot r's bit when two independent classes of r are present).
         self._e_lut = None

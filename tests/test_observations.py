@@ -212,3 +212,19 @@ def test_containment_holds_for_random_swarms(spec):
         for r, region in enumerate(cov.explicit):
             assert region.difference(shapely.union_all(obs.polygons[obs.of_robot(r)])).area <= tol
         assert shapely.union_all(list(cov.explicit)).difference(cov.joint).area <= tol
+
+
+@pytest.mark.parametrize("dy", [0.5, 1.0, 2.0, -2.0, 1e-3])
+def test_theta_min_ties_do_not_depend_on_translation(dy):
+    """A triangle's 30° boresight against a square's 45° one differ by exactly θmin = 15°:
+    whether the pair counts as independent must not flip with the last bit of the
+    translated coordinates (it did: the joint area moved by 0.25 m² between dy = 1 and 2,
+    a case hypothesis found)."""
+    def joint(shift):
+        return coverage([Patrol("tri", (0.0, shift), 0.0, 1.0),
+                         Patrol("sq", (0.0, -5.0 + shift), 0.0, 4.0)], DIRECTIONAL).joint
+
+    base, moved = joint(0.0), joint(dy)
+    assert moved.area == pytest.approx(base.area, rel=1e-9)
+    back = affinity.translate(moved, 0.0, -dy)
+    assert back.symmetric_difference(base).area <= 1e-6
