@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass
 from typing import Literal
 
-from .errors import SensingError, ShapeError, describe
+from .errors import InputError, SensingError, ShapeError, describe
 
 __all__ = [
     "SPEED_OF_LIGHT",
@@ -27,6 +27,7 @@ __all__ = [
     "edge_length_bounds",
     "antenna_offsets",
     "shape_sides",
+    "parse_shapes",
 ]
 
 SPEED_OF_LIGHT = 299_792_458.0
@@ -51,6 +52,25 @@ _BOUND_FACTOR: dict[tuple[str, str], float] = {
     ("directional", "sq"): 1.0 / math.sqrt(2.0),
     ("directional", "hex"): 0.5,
 }
+
+
+def parse_shapes(text: str, *, source: str = "--shapes") -> tuple[str, ...]:
+    """A comma-separated list of patrol shape names, one per robot (``tri,tri,sq,hex``).
+
+    Shared by ``plan-routes`` and ``run-study sweep`` so that both read ``--shapes`` alike.
+
+    Raises
+    ------
+    InputError
+        Empty items, or a name other than tri, sq, hex (the field names the item).
+    """
+    parts = [p.strip() for p in text.split(",")]
+    if not text.strip() or any(not p for p in parts):
+        raise InputError(source, "", "a comma-separated list of tri, sq, hex", describe(text))
+    for k, p in enumerate(parts):
+        if p not in SHAPE_SIDES:
+            raise InputError(source, f"item {k + 1}", "one of tri, sq, hex", describe(p))
+    return tuple(parts)
 
 
 def shape_sides(shape: str, *, source: str = "shape") -> int:

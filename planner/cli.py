@@ -17,7 +17,7 @@ from typing import Any, NoReturn
 from geometry import Sensing, load_map
 from geometry.errors import InputError, cli_errors, describe
 from geometry.maps import PAPER_MAP
-from geometry.sensing import SHAPE_SIDES
+from geometry.sensing import parse_shapes
 
 from .design import DesignOptions, design, fits_map
 from .exports import export_plan
@@ -35,17 +35,6 @@ class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> NoReturn:
         # argparse prints usage plus the error; the contract is one line.
         raise InputError("plan-routes", "arguments", "valid arguments (see --help)", message)
-
-
-def _shapes(text: str) -> tuple[str, ...]:
-    parts = [p.strip() for p in text.split(",")]
-    if not text.strip() or any(not p for p in parts):
-        raise InputError("--shapes", "", "a comma-separated list of tri, sq, hex",
-                         describe(text))
-    for k, p in enumerate(parts):
-        if p not in SHAPE_SIDES:
-            raise InputError("--shapes", f"item {k + 1}", "one of tri, sq, hex", describe(p))
-    return tuple(parts)
 
 
 def _weights(text: str) -> tuple[float, float, float, float]:
@@ -120,7 +109,7 @@ def parse_args(argv: Sequence[str] | None = None) -> dict[str, Any]:
     p.add_argument("--quiet", action="store_true", help="no progress bar, no table")
     a = p.parse_args(argv)
 
-    shapes = _shapes(a.shapes)
+    shapes = parse_shapes(a.shapes)
     weights = _weights(a.weights)
     gain = _number("--gain-dbi", a.gain_dbi, low=0.0, strict=a.antenna == "directional")
     if a.antenna == "omni" and gain not in (None, 0.0):

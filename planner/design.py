@@ -38,15 +38,28 @@ class DesignOptions:
     popsize: int = 64
     workers: int = 1
     refine: str = "casadi"
+    #: Sobol points and IPOPT iterations of the casadi refinement (refine_casadi's
+    #: defaults); studies lower them to keep their tests cheap.
+    refine_points: int = 1500
+    refine_maxiter: int = 60
 
     def __post_init__(self) -> None:
         if self.refine not in ("none", "casadi"):
             raise InputError("--refine", "", "none or casadi", describe(self.refine))
+        for name, low in (("refine_points", 1), ("refine_maxiter", 0)):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int) or v < low:
+                raise InputError(name, "", f"an integer >= {low}", describe(v))
 
 
 @dataclass(frozen=True)
 class DesignResult:
-    """The plan and what produced it."""
+    """The plan and what produced it.
+
+    ``search_plan`` is the plan of the global search alone (before any refinement), as
+    ``design`` with ``refine="none"`` would give it; with ``refine="none"`` it is ``plan``.
+    It lets a study compare DE against DE + casadi from one search instead of two.
+    """
 
     plan: Plan
     search: SearchResult
@@ -54,6 +67,7 @@ class DesignResult:
     f_final: float
     refine_status: str
     refine_improved: bool
+    search_plan: Plan | None = None
 
     def summary(self) -> str:
         text = (f"search: {self.search.nit} generations, {self.search.nfev} candidates; "
@@ -101,7 +115,8 @@ def design(world: Map, shapes: Sequence[str], sensing: Sensing,
     if options.refine == "casadi":
         from .refine import refine_casadi  # noqa: PLC0415 - casadi only when asked for
 
-        refined = refine_casadi(objective, x, seed=options.seed)
+        refined = refine_casadi(objective, x, seed=options.seed, n_points=options.refine_points,
+                                max_iter=options.refine_maxiter)
         status, improved = refined.status, bool(refined.improved)
         if improved:
             x = refined.x
@@ -109,17 +124,27 @@ def design(world: Map, shapes: Sequence[str], sensing: Sensing,
     if not (m_final.f <= m_search.f):
         raise RuntimeError("refinement returned a worse exact objective")
     record = {
-        "method": "de+casadi" if options.refine == "casadi" else "de",
+        "method": "de",
         "popsize": options.popsize,
         "maxiter": maxiter,
         "generations": found.nit,
         "candidates": found.nfev,
         "stop": found.message,
         "f_search": round(m_search.f, 9),
-        "refine_status": status,
-        "refine_improved": improved,
-        "f_final": round(m_final.f, 9),
+        "refine_status": "not run",
+        "refine_improved": False,
+        "f_final": round(m_search.f, 9),
     }
-    plan = Plan.from_patrols(world, sensing, tuple(float(w) for w in weights), m_final,
-                             objective.decode(x), seed=options.seed, search=record)
-    return DesignResult(plan, found, m_search.f, m_final.f, status, improved)
+    weights = tuple(float(w) for w in weights)
+    search_plan = Plan.from_patrols(world, sensing, weights, m_search,
+                                    objective.decode(found.x), seed=options.seed,
+                                    search=record)
+    plan = search_plan
+    if options.refine == "casadi":
+        record = {**record, "method": "de+casadi", "refine_status": status,
+                  "refine_improved": improved, "f_final": round(m_final.f, 9),
+                  "refine_points": options.refine_points,
+                  "refine_maxiter": options.refine_maxiter}
+        plan = Plan.from_patrols(world, sensing, weights, m_final, objective.decode(x),
+                                 seed=options.seed, search=record)
+    return DesignResult(plan, found, m_search.f, m_final.f, status, improved, search_plan)

@@ -161,13 +161,266 @@ def _run_simulate(a: argparse.Namespace) -> int:
 # --- paper (issue 5) -------------------------------------------------------------------
 
 def _add_paper(sub: Any) -> None:
-    """Register ``run-study paper`` (not yet built: no parser is added)."""
+    """Register ``run-study paper``."""
+    import os  # noqa: PLC0415 - imports of this section stay in it
+
+    p = sub.add_parser(
+        "paper", help="reproduce the seed paper's study (../shared/PROTOCOL.md)",
+        description="Plan the protocol's 8 scenarios (DE, and DE + casadi from the same DE "
+        "run), then simulate --trials emitters per scenario (the same emitters everywhere) "
+        "and localize each log with the paper's and the robust estimator. Writes "
+        "OUT/results.csv, OUT/report.md, four figures and OUT/plans/; finished tasks go to "
+        "OUT/tasks.jsonl at once, so a rerun with the same --out resumes.")
+    p.add_argument("--trials", default="100", help="emitters per scenario (default 100)")
+    p.add_argument("--seed", default="0",
+                   help="study seed: planner, emitters and log noise (default 0)")
+    p.add_argument("--workers", default=None,
+                   help=f"local processes (default: CPU count, {os.cpu_count()}); unused "
+                        "with --scheduler")
+    p.add_argument("--scheduler", default=None,
+                   help="run the tasks on an existing Dask cluster, e.g. tcp://host:8786")
+    p.add_argument("--out", default="paper-study", help="output folder (default ./paper-study)")
+    p.add_argument("--weights", action="append", default=[], metavar="CONFIG=W1,W2,W3,W4",
+                   help="weights of one shape configuration, e.g. tri,tri,tri,tri=3,1,1,0.5 "
+                        "(repeatable; default 2,1,1,0.25 for every configuration)")
+    p.add_argument("--maxiter-omni", default="2000",
+                   help="DE generations of an omni plan (default 2000)")
+    p.add_argument("--maxiter-directional", default="3",
+                   help="DE generations of a directional plan (default 3)")
+    p.add_argument("--popsize", default="64", help="DE candidates per generation (default 64)")
+    p.add_argument("--refine-points", default="1500",
+                   help="Sobol points of the casadi refinement (default 1500)")
+    p.add_argument("--refine-maxiter", default="60",
+                   help="IPOPT iterations of the casadi refinement (default 60)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
+    p.set_defaults(run=_run_paper)
+
+
+def _paper_weights(items: Sequence[str]) -> dict[str, tuple[float, ...]]:
+    from .paper import DEFAULT_WEIGHTS  # noqa: PLC0415
+
+    out: dict[str, tuple[float, ...]] = {}
+    for item in items:
+        config, sep, values = item.partition("=")
+        config = ",".join(part.strip() for part in config.split(","))
+        if not sep or config not in DEFAULT_WEIGHTS:
+            raise InputError("--weights", "", "CONFIG=W1,W2,W3,W4 with CONFIG one of "
+                             + ", ".join(DEFAULT_WEIGHTS), describe(item))
+        parts = values.split(",")
+        if len(parts) != 4:
+            raise InputError("--weights", config, "four numbers w1,w2,w3,w4", describe(values))
+        out[config] = tuple(_number("--weights", v.strip(), low=0.0) for v in parts)
+    return out
+
+
+def _run_paper(a: argparse.Namespace) -> int:
+    import os  # noqa: PLC0415
+
+    from .execute import connect_scheduler  # noqa: PLC0415
+    from .paper import (FIGURE_NAMES, REPORT_NAME, RESULTS_NAME, Budgets,  # noqa: PLC0415
+                        PaperStudy, StageProgress, run_paper_study)
+
+    trials = _integer("--trials", a.trials, minimum=1)
+    seed = _integer("--seed", a.seed, minimum=0)
+    workers = (os.cpu_count() or 1) if a.workers is None else _integer("--workers", a.workers,
+                                                                       minimum=1)
+    budgets = Budgets(maxiter_omni=_integer("--maxiter-omni", a.maxiter_omni, minimum=1),
+                      maxiter_directional=_integer("--maxiter-directional",
+                                                   a.maxiter_directional, minimum=1),
+                      popsize=_integer("--popsize", a.popsize, minimum=5),
+                      refine_points=_integer("--refine-points", a.refine_points, minimum=1),
+                      refine_maxiter=_integer("--refine-maxiter", a.refine_maxiter, minimum=0))
+    study = PaperStudy(trials=trials, seed=seed, weights=_paper_weights(a.weights),
+                       budgets=budgets)
+    out = Path(a.out)
+    if out.exists() and not out.is_dir():
+        raise InputError("--out", "", "a folder", f"a file at {out}")
+    # Connect before touching --out, so a dead scheduler leaves nothing behind.
+    client = connect_scheduler(a.scheduler) if a.scheduler is not None else None
+    bars: dict[str, Any] = {}
+    ok = {"n": 0, "of": 0}
+
+    def progress(p: StageProgress) -> None:
+        if a.quiet:
+            return
+        if p.key is None:
+            from tqdm import tqdm  # noqa: PLC0415 - only when shown
+
+            for bar in bars.values():
+                bar.close()
+            bars[p.stage] = tqdm(total=p.total, initial=p.done, desc=p.stage,
+                                 unit="plan" if p.stage == "plans" else "trial",
+                                 file=sys.stderr, dynamic_ncols=True, mininterval=0.5)
+            return
+        bar = bars[p.stage]
+        bar.update(1)
+        if p.stage == "plans":
+            m = p.value["plans"]["de+casadi"]["metrics"]
+            bar.set_postfix_str(f"last {p.key[1]}: f {m['f']:.3f}, tau {m['tau']:.3f}")
+        else:
+            ok["n"] += bool(p.value["robust"]["success"])
+            ok["of"] += 1
+            bar.set_postfix_str(f"robust success {ok['n']}/{ok['of']} this run")
+
+    try:
+        run = run_paper_study(study, out, workers=workers, scheduler=client, progress=progress)
+    finally:
+        for bar in bars.values():
+            bar.close()
+        if client is not None:
+            client.close()
+    if not a.quiet:
+        print(f"{run.rows} result rows ({run.tasks_run} tasks run, {run.tasks_resumed} "
+              f"resumed) in {run.seconds:.0f} s; wrote {RESULTS_NAME}, {REPORT_NAME}, "
+              f"{len(FIGURE_NAMES)} figures and 16 plans to {out}/")
+    return 0
 
 
 # --- sweep (issue 6) -------------------------------------------------------------------
 
 def _add_sweep(sub: Any) -> None:
-    """Register ``run-study sweep`` (not yet built: no parser is added)."""
+    """Register ``run-study sweep``."""
+    import os  # noqa: PLC0415 - imports of this section stay in it
+
+    p = sub.add_parser(
+        "sweep", help="plan and score many weight vectors w1-w4 (locally or on Dask)",
+        description="For each weight vector (a --grid, or --samples quasi-random points over "
+        "[0, 5]^4) and seed: design the plan (DE + casadi), then localize --trials simulated "
+        "emitters (the same for every weight vector of a seed) with the robust estimator. "
+        "Writes OUT/sweep.csv, OUT/sweep.md (+ sweep.png, best/plan.yaml, best/routes.png); "
+        "finished tasks go to OUT/tasks.jsonl at once, so a rerun with the same --out "
+        "resumes.")
+    p.add_argument("--map", default=None,
+                   help="map file: native YAML, ROS map_server YAML or GeoJSON "
+                        "(default: the paper's map)")
+    p.add_argument("--shapes", default="tri,tri,sq,hex",
+                   help="one patrol shape per robot: tri, sq or hex (default tri,tri,sq,hex)")
+    p.add_argument("--antenna", default="omni", choices=("omni", "directional"))
+    which = p.add_mutually_exclusive_group(required=True)
+    which.add_argument("--grid", help='weights on a grid: "w1=start:stop:count,w2=value,..."; '
+                       "each of w1..w4 at most once, in [0, 10]; weights not named keep "
+                       "plan-routes' defaults 2,1,1,0.25")
+    which.add_argument("--samples", help="N quasi-random weight vectors (scrambled Halton) "
+                       "over [0, 5]^4")
+    p.add_argument("--sample-seed", default="0",
+                   help="seed of the --samples sequence (default 0)")
+    p.add_argument("--seeds", default="1",
+                   help="seeds 0..K-1 per weight vector; each seeds the design and the "
+                        "emitters (default 1)")
+    p.add_argument("--trials", default="20", help="simulated emitters per task (default 20)")
+    p.add_argument("--maxiter", default=None,
+                   help="DE generations per plan (default: plan-routes' default for the "
+                        "antenna)")
+    p.add_argument("--popsize", default="64", help="DE candidates per generation (default 64)")
+    p.add_argument("--workers", default=None,
+                   help=f"local processes (default: CPU count, {os.cpu_count()}); unused "
+                        "with --scheduler")
+    p.add_argument("--scheduler", default=None,
+                   help="run the tasks on an existing Dask cluster, e.g. tcp://host:8786")
+    p.add_argument("--out", default="sweep-out", help="output folder (default ./sweep-out)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
+    p.set_defaults(run=_run_sweep)
+
+
+def _sweep_spec(a: argparse.Namespace) -> tuple[Any, int, Path]:
+    """Check every sweep argument and build the study; (spec, workers, out)."""
+    import os  # noqa: PLC0415
+
+    from geometry import Sensing, load_map  # noqa: PLC0415
+    from geometry.maps import PAPER_MAP  # noqa: PLC0415
+    from geometry.sensing import parse_shapes  # noqa: PLC0415
+    from planner.design import default_maxiter, fits_map  # noqa: PLC0415
+
+    from .sweep import MAX_WEIGHT_VECTORS, SweepSpec, parse_grid, sample_weights  # noqa: PLC0415
+
+    if a.grid is not None:
+        weights = parse_grid(a.grid)
+    else:
+        n = _integer("--samples", a.samples, minimum=1)
+        if n > MAX_WEIGHT_VECTORS:
+            raise InputError("--samples", "", f"an integer in [1, {MAX_WEIGHT_VECTORS}]",
+                             describe(a.samples))
+        weights = sample_weights(n, seed=_integer("--sample-seed", a.sample_seed, minimum=0))
+    seeds = _integer("--seeds", a.seeds, minimum=1)
+    trials = _integer("--trials", a.trials, minimum=1)
+    popsize = _integer("--popsize", a.popsize, minimum=5)
+    maxiter = None if a.maxiter is None else _integer("--maxiter", a.maxiter, minimum=1)
+    workers = (os.cpu_count() or 1) if a.workers is None else _integer("--workers", a.workers,
+                                                                       minimum=1)
+    if len(weights) * seeds > MAX_WEIGHT_VECTORS:
+        raise InputError("--seeds", "", f"at most {MAX_WEIGHT_VECTORS} tasks (weight vectors "
+                         "× seeds)", f"{len(weights)} × {seeds}")
+    out = Path(a.out)
+    if out.exists() and not out.is_dir():
+        raise InputError("--out", "", "a folder", f"a file at {out}")
+    shapes = parse_shapes(a.shapes)
+    map_path = PAPER_MAP if a.map is None else a.map
+    world = load_map(map_path)
+    sensing = Sensing.default(a.antenna)
+    clearance = 0.5  # plan-routes' default
+    for k, shape in enumerate(shapes):
+        ok, need = fits_map(shape, world, sensing, clearance)
+        if not ok:
+            raise InputError("--shapes", f"item {k + 1} ({shape})",
+                             f"a shape that fits the map at the minimum edge length "
+                             f"(it needs a free disc of radius {need:.2f} m)",
+                             f"none in {map_path}")
+    spec = SweepSpec(world=world, shapes=shapes, sensing=sensing, weights=tuple(weights),
+                     seeds=tuple(range(seeds)), trials=trials,
+                     maxiter=default_maxiter(sensing) if maxiter is None else maxiter,
+                     popsize=popsize, clearance=clearance)
+    return spec, workers, out
+
+
+def _run_sweep(a: argparse.Namespace) -> int:
+    from .execute import TaskProgress, connect_scheduler  # noqa: PLC0415
+    from .sweep import (CSV_NAME, SweepRow, best_row, format_row, open_store,  # noqa: PLC0415
+                        run_sweep, stored_rows, write_sweep_csv)
+    from .sweep_report import REPORT_NAME, summarize, write_report  # noqa: PLC0415
+
+    spec, workers, out = _sweep_spec(a)
+    # Connect before touching --out, so a dead scheduler leaves nothing behind.
+    client = connect_scheduler(a.scheduler) if a.scheduler is not None else None
+    try:
+        store = open_store(spec, out)
+        rows = stored_rows(spec, store)
+        total = len(spec.keys())
+        best = best_row(rows)
+        bar = None
+        if not a.quiet:
+            from tqdm import tqdm  # noqa: PLC0415 - only when shown
+
+            bar = tqdm(total=total, initial=len(rows), unit="task", desc="sweep",
+                       file=sys.stderr, dynamic_ncols=True)
+            if best is not None:
+                bar.set_postfix_str(f"best {format_row(best)}")
+
+        def progress(p: TaskProgress) -> None:
+            nonlocal best
+            row = SweepRow.from_record(p.key, p.value)
+            best = best_row([row] if best is None else [best, row])
+            if bar is not None:
+                bar.update(1)
+                bar.set_postfix_str(f"best {format_row(best)}")  # type: ignore[arg-type]
+
+        try:
+            rows = run_sweep(spec, store, workers=workers, scheduler=client, callback=progress)
+        finally:
+            if bar is not None:
+                bar.close()
+    finally:
+        if client is not None:
+            client.close()
+    write_sweep_csv(rows, out / CSV_NAME)
+    written = write_report(spec, rows, out, csv_name=CSV_NAME)
+    if not a.quiet:
+        top = summarize(rows)[0]
+        err = "-" if top.mean_error_m is None else f"{top.mean_error_m:.3f} m"
+        print(f"{len(rows)} tasks ({len(spec.weights)} weight vector(s) x {len(spec.seeds)} "
+              f"seed(s)); best w = {','.join(f'{v:g}' for v in top.weights)}: success "
+              f"{top.success_rate:.1%}, mean error {err}")
+        print(f"wrote {CSV_NAME}, {REPORT_NAME} and {len(written) - 1} more files to {out}/")
+    return 0
 
 
 # --- shared ----------------------------------------------------------------------------

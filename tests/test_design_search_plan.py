@@ -1,0 +1,42 @@
+"""design(): the DE-only plan of a refined run, and the refinement budget knobs."""
+
+from __future__ import annotations
+
+import pytest
+
+from geometry import Sensing, load_map
+from geometry.errors import InputError
+from geometry.maps import PAPER_MAP
+from planner.design import DesignOptions, design
+from planner.plan import dump_plan
+
+WORLD = load_map(PAPER_MAP)
+SHAPES = ("tri", "sq")
+WEIGHTS = (2.0, 1.0, 1.0, 0.25)
+COMMON = dict(seed=2, maxiter=4, popsize=16)
+
+
+def test_search_plan_is_what_refine_none_gives():
+    sensing = Sensing.default("omni")
+    both = design(WORLD, SHAPES, sensing, WEIGHTS,
+                  options=DesignOptions(**COMMON, refine="casadi", refine_points=200,
+                                        refine_maxiter=5))
+    alone = design(WORLD, SHAPES, sensing, WEIGHTS, options=DesignOptions(**COMMON,
+                                                                          refine="none"))
+    # The same DE run: the DE-only plan of the refined run is the refine="none" plan, byte
+    # for byte, so a study needs one DE run for both planners.
+    assert dump_plan(both.search_plan) == dump_plan(alone.plan)
+    assert both.search_plan.search["method"] == "de"
+    assert both.search_plan.search["refine_status"] == "not run"
+    assert both.plan.search["method"] == "de+casadi"
+    assert both.plan.search["refine_points"] == 200 and both.plan.search["refine_maxiter"] == 5
+    assert abs(both.search_plan.metrics.f - both.f_search) <= 1e-12
+    assert both.plan.metrics.f <= both.search_plan.metrics.f + 1e-12
+    assert alone.search_plan is alone.plan
+
+
+@pytest.mark.parametrize("field,value", [("refine_points", 0), ("refine_points", 1.5),
+                                         ("refine_maxiter", -1), ("refine_maxiter", True)])
+def test_bad_refinement_budget(field, value):
+    with pytest.raises(InputError, match=field):
+        DesignOptions(**{field: value})
