@@ -19,7 +19,7 @@ from geometry.errors import InputError, cli_errors, describe
 from geometry.maps import PAPER_MAP
 from geometry.sensing import parse_shapes
 
-from .design import DesignOptions, design, fits_map
+from .design import DEFAULT_WEIGHTS, DesignOptions, check_fits, design
 from .exports import export_plan
 from .figure import draw_plan
 from .plan import rotation_deg, write_plan
@@ -28,7 +28,6 @@ __all__ = ["main", "parse_args"]
 
 # α counts twice: a robot that triangulates alone does not depend on the others being
 # heard; δ only breaks ties between layouts of similar coverage.
-DEFAULT_WEIGHTS = (2.0, 1.0, 1.0, 0.25)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -130,13 +129,7 @@ def parse_args(argv: Sequence[str] | None = None) -> dict[str, Any]:
                               range_m=range_m)
     if range_m is None and not math.isfinite(sensing.range_m):
         raise InputError("--sensing-range", "", "a finite range", describe(sensing.range_m))
-    for k, shape in enumerate(shapes):
-        ok, need = fits_map(shape, world, sensing, clearance)
-        if not ok:
-            raise InputError("--shapes", f"item {k + 1} ({shape})",
-                             f"a shape that fits the map at the minimum edge length "
-                             f"(it needs a free disc of radius {need:.2f} m)",
-                             f"none in {a.map}")
+    check_fits(shapes, world, sensing, clearance, map_name=str(a.map))
     return {"world": world, "sensing": sensing, "shapes": shapes, "weights": weights,
             "clearance": clearance, "options": DesignOptions(seed=seed, maxiter=maxiter,
                                                              popsize=popsize, workers=workers,

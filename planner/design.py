@@ -16,7 +16,12 @@ from objectives import PatrolObjective
 from .plan import Plan
 from .search import Progress, SearchResult, search_de
 
-__all__ = ["DesignOptions", "DesignResult", "default_maxiter", "design", "fits_map"]
+__all__ = ["DEFAULT_WEIGHTS", "DesignOptions", "DesignResult", "check_fits", "default_maxiter", "design",
+           "fits_map"]
+
+
+#: plan-routes' default weights w1..w4 of ``f = −w1·α + w2·β − w3·γ − w4·δ + η``.
+DEFAULT_WEIGHTS = (2.0, 1.0, 1.0, 0.25)
 
 
 def default_maxiter(sensing: Sensing) -> int:
@@ -88,6 +93,24 @@ def fits_map(shape: str, world: Map, sensing: Sensing, clearance: float) -> tupl
     need = float(circumradius(SHAPE_SIDES[shape], MIN_EDGE_LENGTH)) + clearance
     core = shapely.buffer(world.free, -need, quad_segs=8)
     return (not core.is_empty), need
+
+
+def check_fits(shapes: Sequence[str], world: Map, sensing: Sensing, clearance: float, *,
+               map_name: str) -> None:
+    """Raise unless every shape fits the map at the minimum edge length (:func:`fits_map`).
+
+    Raises
+    ------
+    InputError
+        Naming ``--shapes``, the item, the free disc it needs and ``map_name``.
+    """
+    for k, shape in enumerate(shapes):
+        ok, need = fits_map(shape, world, sensing, clearance)
+        if not ok:
+            raise InputError("--shapes", f"item {k + 1} ({shape})",
+                             f"a shape that fits the map at the minimum edge length "
+                             f"(it needs a free disc of radius {need:.2f} m)",
+                             f"none in {map_name}")
 
 
 def design(world: Map, shapes: Sequence[str], sensing: Sensing,

@@ -329,7 +329,7 @@ def _sweep_spec(a: argparse.Namespace) -> tuple[Any, int, Path]:
     from geometry import Sensing, load_map  # noqa: PLC0415
     from geometry.maps import PAPER_MAP  # noqa: PLC0415
     from geometry.sensing import parse_shapes  # noqa: PLC0415
-    from planner.design import default_maxiter, fits_map  # noqa: PLC0415
+    from planner.design import check_fits, default_maxiter  # noqa: PLC0415
 
     from .sweep import MAX_WEIGHT_VECTORS, SweepSpec, parse_grid, sample_weights  # noqa: PLC0415
 
@@ -358,13 +358,7 @@ def _sweep_spec(a: argparse.Namespace) -> tuple[Any, int, Path]:
     world = load_map(map_path)
     sensing = Sensing.default(a.antenna)
     clearance = 0.5  # plan-routes' default
-    for k, shape in enumerate(shapes):
-        ok, need = fits_map(shape, world, sensing, clearance)
-        if not ok:
-            raise InputError("--shapes", f"item {k + 1} ({shape})",
-                             f"a shape that fits the map at the minimum edge length "
-                             f"(it needs a free disc of radius {need:.2f} m)",
-                             f"none in {map_path}")
+    check_fits(shapes, world, sensing, clearance, map_name=str(map_path))
     spec = SweepSpec(world=world, shapes=shapes, sensing=sensing, weights=tuple(weights),
                      seeds=tuple(range(seeds)), trials=trials,
                      maxiter=default_maxiter(sensing) if maxiter is None else maxiter,

@@ -53,6 +53,7 @@ from geometry.maps import PAPER_MAP, Map
 from geometry.planfile import PlanFile, load_plan
 from geometry.sensing import SHAPE_SIDES
 from localize.solve import RobustSolver
+from planner.design import DEFAULT_WEIGHTS as PLAN_ROUTES_WEIGHTS
 
 from .execute import TaskProgress, run_tasks
 from .simulate import Emitter, SimOptions
@@ -86,7 +87,7 @@ ESTIMATORS = ("paper", "robust")
 #: (values "within 1.0 to 5.0") and did not publish them; lacking those, every configuration
 #: starts from plan-routes' defaults, and ``--weights CONFIG=W1,W2,W3,W4`` changes one.
 DEFAULT_WEIGHTS: dict[str, tuple[float, float, float, float]] = {
-    ",".join(c): (2.0, 1.0, 1.0, 0.25) for c in CONFIGURATIONS}
+    ",".join(c): PLAN_ROUTES_WEIGHTS for c in CONFIGURATIONS}
 
 RESULT_COLUMNS = ("scenario", "sensing", "shapes", "planner", "estimator", "trial", "x", "y",
                   "pt_dbm", "f_hz", "success", "est_x", "est_y", "error_m")

@@ -55,8 +55,7 @@ from geometry.atomic import atomic_write_text
 from geometry.errors import InputError, describe
 from geometry.planfile import PlanFile
 from localize.solve import RobustSolver
-from planner.cli import DEFAULT_WEIGHTS
-from planner.design import DesignOptions, design
+from planner.design import DEFAULT_WEIGHTS, DesignOptions, design
 from planner.plan import dump_plan, package_version
 
 from .execute import TaskProgress, run_tasks
