@@ -16,7 +16,8 @@ from objectives import PatrolObjective
 from .plan import Plan
 from .search import Progress, SearchResult, search_de
 
-__all__ = ["DEFAULT_WEIGHTS", "DesignOptions", "DesignResult", "check_fits", "default_maxiter", "design",
+__all__ = ["DEFAULT_WEIGHTS", "DesignOptions", "DesignResult", "check_fits", "default_init",
+           "default_maxiter", "design",
            "fits_map"]
 
 
@@ -34,6 +35,14 @@ def default_maxiter(sensing: Sensing) -> int:
     return 2000 if sensing.antenna == "omni" else 3
 
 
+def default_init(sensing: Sensing) -> str:
+    """The search's start population: inside the map for directional plans, whose few
+    generations cannot walk a start from outside it back in (at 3 generations the
+    directional tri×4 protocol plan stayed infeasible, η ≈ 100); scipy's Latin hypercube
+    for omni, whose 2000 generations do."""
+    return "latinhypercube" if sensing.antenna == "omni" else "feasible"
+
+
 @dataclass(frozen=True)
 class DesignOptions:
     """Search knobs (scipy-style names)."""
@@ -41,6 +50,8 @@ class DesignOptions:
     seed: int = 0
     maxiter: int | None = None
     popsize: int = 64
+    #: Start population (:data:`planner.search.INITS`); None: :func:`default_init`.
+    init: str | None = None
     workers: int = 1
     refine: str = "casadi"
     #: Sobol points and IPOPT iterations of the casadi refinement (refine_casadi's
@@ -130,8 +141,9 @@ def design(world: Map, shapes: Sequence[str], sensing: Sensing,
     """
     objective = PatrolObjective(world, tuple(shapes), sensing, tuple(weights), clearance)
     maxiter = options.maxiter if options.maxiter is not None else default_maxiter(sensing)
+    init = options.init if options.init is not None else default_init(sensing)
     found = search_de(objective, seed=options.seed, maxiter=maxiter, popsize=options.popsize,
-                      workers=options.workers, callback=callback)
+                      workers=options.workers, init=init, callback=callback)
     x = found.x
     m_search = objective.metrics(x)
     status, improved, m_final = "not run", False, m_search
@@ -150,6 +162,7 @@ def design(world: Map, shapes: Sequence[str], sensing: Sensing,
         "method": "de",
         "popsize": options.popsize,
         "maxiter": maxiter,
+        "init": init,
         "generations": found.nit,
         "candidates": found.nfev,
         "stop": found.message,

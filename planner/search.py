@@ -16,12 +16,21 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import shapely
 from scipy.optimize import OptimizeResult, differential_evolution
+from scipy.stats import qmc
 
 from geometry.errors import InputError, describe
+from geometry.shapes import Patrol
 from objectives import PatrolObjective
+from objectives.objective import VARIABLES_PER_ROBOT
 
-__all__ = ["SearchResult", "Progress", "population_evaluator", "search_de"]
+__all__ = ["INITS", "SearchResult", "Progress", "feasible_population", "population_evaluator",
+           "search_de"]
+
+#: Start populations :func:`search_de` knows: scipy's Latin hypercube over the box, or
+#: :func:`feasible_population` (each robot's route inside the map).
+INITS = ("latinhypercube", "feasible")
 
 
 @dataclass(frozen=True)
@@ -126,10 +135,61 @@ def _check_int(name: str, value: Any, minimum: int) -> int:
     return int(value)
 
 
+def _routes_fit(objective: PatrolObjective, shape: str, v: np.ndarray) -> np.ndarray:
+    """Whether each row (cx, cy, ω, s) of ``v`` gives a route that, grown by the
+    objective's clearance, lies in the free map (η's test for one robot)."""
+    routes = np.array([Patrol(shape, (cx, cy), w, e).route for cx, cy, w, e in v],
+                      dtype=object)
+    c = objective.clearance
+    grown = shapely.buffer(routes, c, quad_segs=4) if c > 0 else routes
+    return np.asarray(shapely.covers(objective.world.free, grown), dtype=bool)
+
+
+def feasible_population(objective: PatrolObjective, n: int, rng: np.random.Generator, *,
+                        max_rounds: int = 200) -> np.ndarray:
+    """A start population whose robots' routes lie in the map.
+
+    A Latin hypercube over the box (as scipy's default), then, robot by robot, every
+    member whose route grown by the clearance leaves the free map is redrawn uniformly
+    in that robot's box until it fits (at most ``max_rounds`` rounds; a member that
+    never fits keeps its last draw).  Robots are placed independently, so the members
+    may still overlap one another; the objective's β and γ sort that out.
+
+    Parameters
+    ----------
+    objective
+        The objective (its map, shapes, clearance and bounds).
+    n
+        Members (rows).
+    rng
+        The generator of every draw.
+
+    Returns
+    -------
+    ndarray
+        (n, dimension) decision vectors.
+    """
+    bounds = np.asarray(objective.bounds, dtype=float)
+    lo, hi = bounds[:, 0], bounds[:, 1]
+    pop = lo + qmc.LatinHypercube(d=objective.dimension, rng=rng).random(n) * (hi - lo)
+    shapely.prepare(objective.world.free)
+    for r, shape in enumerate(objective.shapes):
+        cols = slice(VARIABLES_PER_ROBOT * r, VARIABLES_PER_ROBOT * (r + 1))
+        bad = ~_routes_fit(objective, shape, pop[:, cols])
+        for _ in range(max_rounds):
+            if not bad.any():
+                break
+            pop[bad, cols] = rng.uniform(lo[cols], hi[cols],
+                                         size=(int(bad.sum()), VARIABLES_PER_ROBOT))
+            bad[bad] = ~_routes_fit(objective, shape, pop[bad, cols])
+    return pop
+
+
 def search_de(objective: PatrolObjective, *, seed: int = 0, maxiter: int = 100,
               popsize: int = 64, workers: int = 1, stall_generations: int = 150,
               stall_tol: float = 1e-6, mutation: tuple[float, float] = (0.5, 1.0),
               recombination: float = 0.7, time_limit: float | None = None,
+              init: str = "latinhypercube",
               callback: Callable[[Progress], bool | None] | None = None) -> SearchResult:
     """Differential evolution over the objective's box bounds.
 
@@ -153,6 +213,12 @@ def search_de(objective: PatrolObjective, *, seed: int = 0, maxiter: int = 100,
         Stop after the first generation that ends past this many seconds of wall-clock
         time.  For budgeted comparisons only: a time limit makes the result depend on
         the machine, so plans meant to be reproducible leave it None.
+    init
+        ``"latinhypercube"`` (scipy's start) or ``"feasible"``: a start population whose
+        routes all lie in the map (:func:`feasible_population`, drawn from a generator of
+        its own seeded by ``[seed, 1]``).  With only a few generations, as directional
+        plans get, the start is most of the search, and a start of routes outside the
+        map may never reach a feasible plan.
     callback
         Called after each generation with a :class:`Progress`; return True to stop.
 
@@ -160,12 +226,18 @@ def search_de(objective: PatrolObjective, *, seed: int = 0, maxiter: int = 100,
     -------
     SearchResult
     """
+    if init not in INITS:
+        raise InputError("init", "", " or ".join(INITS), describe(init))
     seed = _check_int("seed", seed, 0)
     maxiter = _check_int("maxiter", maxiter, 1)
     popsize = _check_int("popsize", popsize, 5)
     workers = _check_int("workers", workers, 1)
     dim = objective.dimension
     per_var = max(1, math.ceil(popsize / dim))
+    start_pop: str | np.ndarray = "latinhypercube"
+    if init == "feasible":
+        start_pop = feasible_population(objective, per_var * dim,
+                                        np.random.default_rng([seed, 1]))
     parallel = _Parallel(objective, workers) if workers > 1 else None
     local = population_evaluator(objective) if parallel is None else None
     counted = {"n": 0}
@@ -206,7 +278,7 @@ def search_de(objective: PatrolObjective, *, seed: int = 0, maxiter: int = 100,
             func, objective.bounds, strategy="best1bin", maxiter=maxiter, popsize=per_var,
             tol=0.0, atol=0.0, mutation=mutation, recombination=recombination,
             rng=np.random.default_rng(seed), callback=on_generation, polish=False,
-            init="latinhypercube", updating="deferred", vectorized=True)
+            init=start_pop, updating="deferred", vectorized=True)
     finally:
         if parallel is not None:
             parallel.close()

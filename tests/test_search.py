@@ -8,7 +8,8 @@ import pytest
 from geometry import InputError, Sensing, map_from_polygons
 from objectives import PatrolObjective
 from planner.design import DesignOptions, design, fits_map
-from planner.search import search_de
+from objectives.metrics import route_penalty
+from planner.search import feasible_population, search_de
 
 WORLD = map_from_polygons([[0, 0], [30, 0], [30, 20], [0, 20]], [[[14, 8], [16, 8], [16, 12], [14, 12]]])
 OMNI = Sensing.default("omni")
@@ -56,7 +57,8 @@ def test_stagnation_stops_early():
 @pytest.mark.parametrize("kwargs, name", [({"seed": -1}, "seed"), ({"seed": 1.5}, "seed"),
                                           ({"maxiter": 0}, "maxiter"),
                                           ({"popsize": 2}, "popsize"),
-                                          ({"workers": 0}, "workers")])
+                                          ({"workers": 0}, "workers"),
+                                          ({"init": "random"}, "init")])
 def test_bad_search_knobs(kwargs, name):
     with pytest.raises(InputError, match=name):
         search_de(objective(), **kwargs)
@@ -76,3 +78,31 @@ def test_fits_map():
     assert ok and need == pytest.approx(1.5, abs=1e-12)
     tiny = map_from_polygons([[0, 0], [1.2, 0], [1.2, 1.2], [0, 1.2]])
     assert not fits_map("hex", tiny, OMNI, 0.5)[0]
+
+
+@pytest.mark.parametrize("shapes", [("tri", "tri"), ("hex", "sq", "tri")])
+def test_feasible_population_routes_lie_in_the_map(shapes):
+    """Every member's routes, grown by the clearance, lie in the free map (η = 0), within
+    the box bounds; the same generator seed gives the same population."""
+    obj = PatrolObjective(WORLD, shapes, Sensing.default("directional"), (1, 1, 1, 1))
+    pop = feasible_population(obj, 40, np.random.default_rng(3))
+    bounds = np.asarray(obj.bounds)
+    assert pop.shape == (40, obj.dimension)
+    assert np.all(pop >= bounds[:, 0]) and np.all(pop <= bounds[:, 1])
+    assert all(route_penalty(obj.decode(x), WORLD.free, obj.clearance) == 0.0 for x in pop)
+    again = feasible_population(obj, 40, np.random.default_rng(3))
+    assert np.array_equal(pop, again)
+    # The box start it replaces has routes outside the map for some members.
+    box = bounds[:, 0] + np.random.default_rng(3).random((40, obj.dimension)) * np.ptp(bounds, 1)
+    assert any(route_penalty(obj.decode(x), WORLD.free, obj.clearance) > 0 for x in box)
+
+
+def test_feasible_start_search_is_deterministic_and_recorded():
+    d = Sensing.default("directional")
+    opts = DesignOptions(seed=2, maxiter=1, popsize=8, refine="none")
+    a = design(WORLD, ("sq",), d, (1, 1, 1, 1), options=opts)
+    b = design(WORLD, ("sq",), d, (1, 1, 1, 1), options=opts)
+    assert np.array_equal(a.search.x, b.search.x)
+    assert a.plan.search["init"] == "feasible" and a.plan.metrics.eta == 0.0
+    o = design(WORLD, ("sq",), OMNI, (1, 1, 1, 1), options=opts)
+    assert o.plan.search["init"] == "latinhypercube"
