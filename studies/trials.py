@@ -41,11 +41,21 @@ def draw_protocol_emitters(world: Map, n: int, rng: np.random.Generator) -> list
 
 
 def ellipse_holds(estimate: Estimate, x: float, y: float) -> bool:
-    """Whether the estimate's 95 % error ellipse holds the point (False without one)."""
+    """Whether the estimate's 95 % error ellipse holds the point (False without one).
+
+    A singular covariance (the paper's OLS on lines that meet exactly in one point gives
+    ``s² = 0``) is an ellipse shrunk to a segment or a point: it holds only the points on
+    it, tested to 1e-9 m."""
     if estimate.covariance is None or estimate.x is None or estimate.y is None:
         return False
     d = np.array([x - estimate.x, y - estimate.y])
-    return float(d @ np.linalg.solve(np.asarray(estimate.covariance), d)) <= CHI2_2_95
+    cov = np.asarray(estimate.covariance, dtype=float)
+    vals, vecs = np.linalg.eigh(0.5 * (cov + cov.T))
+    along = vecs.T @ d
+    flat = vals <= 1e-12 * max(float(vals.max()), 1e-300)
+    if np.any(np.abs(along[flat]) > 1e-9):
+        return False
+    return float(np.sum(along[~flat] ** 2 / vals[~flat])) <= CHI2_2_95
 
 
 @dataclass(frozen=True)
