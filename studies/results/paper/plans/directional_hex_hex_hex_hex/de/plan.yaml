@@ -21,67 +21,67 @@ map:
 sensing: {antenna: directional, gain_dbi: 8.0, sensing_range_m: 24.070372, threshold_dbm: -30.0, theta_min_deg: 15.0}
 objective:
   weights: [2.0, 1.0, 1.0, 0.25]
-  f: -1.347357447
-  alpha: 0.509401149
-  beta: 0.141438898
-  gamma: 0.338182138
-  delta: 0.52724764
+  f: -1.886322309
+  alpha: 0.828341301
+  beta: 0.055462376
+  gamma: 0.16112451
+  delta: 0.495910288
   eta: 0.0
-  tau: 0.847583287
+  tau: 0.989465811
 robots:
 - id: robot0
   shape: hex
-  centroid: [28.353367, 2.28451]
-  rotation_deg: 9.833296
-  edge_length_m: 2.726864
+  centroid: [-0.212072, 2.521782]
+  rotation_deg: 52.709505
+  edge_length_m: 4.293674
   antenna_offsets_deg: [60.0, -60.0]
   waypoints:
-  - [26.606658, 4.3785]
-  - [29.293461, 4.844199]
-  - [31.04017, 2.75021]
-  - [30.100076, 0.190521]
-  - [27.413273, -0.275179]
-  - [25.666564, 1.818811]
+  - [-4.471033, 3.066649]
+  - [-1.869684, 6.482584]
+  - [2.389278, 5.937717]
+  - [4.046889, 1.976914]
+  - [1.44554, -1.439021]
+  - [-2.813422, -0.894153]
 - id: robot1
   shape: hex
-  centroid: [33.055401, 6.730138]
-  rotation_deg: 47.230769
-  edge_length_m: 1.164947
+  centroid: [20.075605, -7.303076]
+  rotation_deg: 20.562047
+  edge_length_m: 1.309066
   antenna_offsets_deg: [60.0, -60.0]
   waypoints:
-  - [31.919266, 6.987621]
-  - [32.71032, 7.842802]
-  - [33.846455, 7.58532]
-  - [34.191537, 6.472656]
-  - [33.400483, 5.617475]
-  - [32.264347, 5.874957]
+  - [19.064596, -6.471502]
+  - [20.290264, -6.01173]
+  - [21.301273, -6.843304]
+  - [21.086613, -8.13465]
+  - [19.860945, -8.594422]
+  - [18.849936, -7.762848]
 - id: robot2
   shape: hex
-  centroid: [24.827862, -3.587663]
-  rotation_deg: 38.419275
-  edge_length_m: 7.414869
+  centroid: [11.534056, 4.093987]
+  rotation_deg: 21.732049
+  edge_length_m: 2.182243
   antenna_offsets_deg: [60.0, -60.0]
   waypoints:
-  - [17.932773, -0.860387]
-  - [23.742208, 3.747297]
-  - [30.637296, 1.020021]
-  - [31.72295, -6.314938]
-  - [25.913516, -10.922622]
-  - [19.018428, -8.195346]
+  - [9.820727, 5.445537]
+  - [11.847869, 6.253548]
+  - [13.561198, 4.901998]
+  - [13.247385, 2.742436]
+  - [11.220244, 1.934425]
+  - [9.506915, 3.285975]
 - id: robot3
   shape: hex
-  centroid: [26.782641, 18.953239]
-  rotation_deg: 45.049517
-  edge_length_m: 1.347797
+  centroid: [24.272362, 3.998364]
+  rotation_deg: 21.127561
+  edge_length_m: 8.104537
   antenna_offsets_deg: [60.0, -60.0]
   waypoints:
-  - [25.480468, 19.300949]
-  - [26.432681, 20.254809]
-  - [27.734854, 19.907098]
-  - [28.084814, 18.605528]
-  - [27.132602, 17.651669]
-  - [25.830429, 17.999379]
+  - [17.962615, 9.084679]
+  - [25.522366, 12.005923]
+  - [31.832114, 6.919608]
+  - [30.58211, -1.087951]
+  - [23.022358, -4.009195]
+  - [16.71261, 1.07712]
 seed: 0
-search: {method: de, popsize: 64, maxiter: 3, generations: 3, candidates: 256, stop: Maximum number of
-    iterations has been exceeded., f_search: -1.347357447, refine_status: not run, refine_improved: false,
-  f_final: -1.347357447}
+search: {method: de, popsize: 64, maxiter: 3, init: feasible, generations: 3, candidates: 256, stop: Maximum
+    number of iterations has been exceeded., f_search: -1.886322309, refine_status: not run, refine_improved: false,
+  f_final: -1.886322309}

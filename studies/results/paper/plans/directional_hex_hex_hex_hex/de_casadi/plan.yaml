@@ -21,67 +21,67 @@ map:
 sensing: {antenna: directional, gain_dbi: 8.0, sensing_range_m: 24.070372, threshold_dbm: -30.0, theta_min_deg: 15.0}
 objective:
   weights: [2.0, 1.0, 1.0, 0.25]
-  f: -1.923263187
-  alpha: 0.720040864
-  beta: 0.035123405
-  gamma: 0.279777856
-  delta: 0.954108032
+  f: -2.107199327
+  alpha: 0.891018066
+  beta: 0.031596223
+  gamma: 0.108622673
+  delta: 0.992546977
   eta: 0.0
-  tau: 0.99981872
+  tau: 0.999640739
 robots:
 - id: robot0
   shape: hex
-  centroid: [5.670569, 8.331217]
-  rotation_deg: 59.687448
-  edge_length_m: 2.038384
+  centroid: [1.266318, 2.0]
+  rotation_deg: 58.320938
+  edge_length_m: 6.225016
   antenna_offsets_deg: [60.0, -60.0]
   waypoints:
-  - [3.632214, 8.342337]
-  - [4.661021, 10.102043]
-  - [6.699375, 10.090924]
-  - [7.708923, 8.320098]
-  - [6.680116, 6.560391]
-  - [4.641762, 6.571511]
+  - [-4.956025, 2.182399]
+  - [-1.686891, 7.479907]
+  - [4.535452, 7.297508]
+  - [7.488661, 1.817601]
+  - [4.219528, -3.479907]
+  - [-2.002815, -3.297508]
 - id: robot1
   shape: hex
-  centroid: [30.379072, 6.31927]
-  rotation_deg: 30.530084
-  edge_length_m: 1.003794
+  centroid: [19.334892, -8.827435]
+  rotation_deg: 28.045193
+  edge_length_m: 1.0
   antenna_offsets_deg: [60.0, -60.0]
   waypoints:
-  - [29.505155, 6.813103]
-  - [30.369786, 7.323021]
-  - [31.243702, 6.829188]
-  - [31.252989, 5.825437]
-  - [30.388359, 5.315519]
-  - [29.514442, 5.809352]
+  - [18.486426, -8.298184]
+  - [19.369003, -7.828016]
+  - [20.217469, -8.357267]
+  - [20.183358, -9.356685]
+  - [19.300781, -9.826853]
+  - [18.452315, -9.297603]
 - id: robot2
   shape: hex
-  centroid: [21.767474, 3.281483]
-  rotation_deg: 7.23209
-  edge_length_m: 8.845203
+  centroid: [12.112506, 4.350938]
+  rotation_deg: 45.812076
+  edge_length_m: 1.0
   antenna_offsets_deg: [60.0, -60.0]
   waypoints:
-  - [16.415727, 10.323956]
-  - [25.190561, 11.437468]
-  - [30.542308, 4.394996]
-  - [27.119221, -3.760989]
-  - [18.344388, -4.874501]
-  - [12.992641, 2.167971]
+  - [11.143009, 4.596041]
+  - [11.840023, 5.313098]
+  - [12.80952, 5.067995]
+  - [13.082003, 4.105835]
+  - [12.384989, 3.388777]
+  - [11.415492, 3.63388]
 - id: robot3
   shape: hex
-  centroid: [24.9521, 19.496278]
-  rotation_deg: 34.85832
-  edge_length_m: 1.060528
+  centroid: [25.743629, 4.017472]
+  rotation_deg: 15.994543
+  edge_length_m: 8.31961
   antenna_offsets_deg: [60.0, -60.0]
   waypoints:
-  - [23.992046, 19.946852]
-  - [24.862281, 20.552996]
-  - [25.822335, 20.102422]
-  - [25.912153, 19.045704]
-  - [25.041918, 18.43956]
-  - [24.081864, 18.890134]
+  - [19.759553, 9.797328]
+  - [27.757093, 12.089762]
+  - [33.741169, 6.309905]
+  - [31.727705, -1.762385]
+  - [23.730164, -4.054819]
+  - [17.746088, 1.725038]
 seed: 0
-search: {method: de+casadi, popsize: 64, maxiter: 3, generations: 3, candidates: 256, stop: Maximum number
-    of iterations has been exceeded., f_search: -1.347357447, refine_status: Maximum_Iterations_Exceeded,
-  refine_improved: true, f_final: -1.923263187, refine_points: 1500, refine_maxiter: 60}
+search: {method: de+casadi, popsize: 64, maxiter: 3, init: feasible, generations: 3, candidates: 256,
+  stop: Maximum number of iterations has been exceeded., f_search: -1.886322309, refine_status: Maximum_Iterations_Exceeded,
+  refine_improved: true, f_final: -2.107199327, refine_points: 1500, refine_maxiter: 60}

@@ -21,59 +21,59 @@ map:
 sensing: {antenna: directional, gain_dbi: 8.0, sensing_range_m: 24.070372, threshold_dbm: -30.0, theta_min_deg: 15.0}
 objective:
   weights: [2.0, 1.0, 1.0, 0.25]
-  f: -0.882528656
-  alpha: 0.293808049
-  beta: 0.361607221
-  gamma: 0.534405947
-  delta: 0.48845533
+  f: -1.806709177
+  alpha: 0.698017962
+  beta: 0.11367584
+  gamma: 0.298747977
+  delta: 0.902404465
   eta: 0.0
-  tau: 0.828213996
+  tau: 0.996765939
 robots:
 - id: robot0
   shape: sq
-  centroid: [22.677358, 1.85406]
-  rotation_deg: 3.55128
-  edge_length_m: 1.810871
+  centroid: [-3.349544, 6.706539]
+  rotation_deg: 39.27356
+  edge_length_m: 1.070146
   antenna_offsets_deg: [45.0, -45.0]
   waypoints:
-  - [21.717577, 2.701673]
-  - [23.52497, 2.813841]
-  - [23.637139, 1.006447]
-  - [21.829745, 0.894279]
+  - [-4.102475, 6.782043]
+  - [-3.27404, 7.459471]
+  - [-2.596612, 6.631036]
+  - [-3.425047, 5.953608]
 - id: robot1
   shape: sq
-  centroid: [26.760597, 0.680816]
-  rotation_deg: 50.050349
-  edge_length_m: 3.126705
+  centroid: [22.38518, -6.885787]
+  rotation_deg: 80.551209
+  edge_length_m: 6.09329
   antenna_offsets_deg: [45.0, -45.0]
   waypoints:
-  - [24.558265, 0.486187]
-  - [26.565967, 2.883147]
-  - [28.962928, 0.875445]
-  - [26.955226, -1.521515]
+  - [18.879714, -9.390942]
+  - [19.880025, -3.380322]
+  - [25.890645, -4.380633]
+  - [24.890334, -10.391253]
 - id: robot2
   shape: sq
-  centroid: [21.82004, 2.029522]
-  rotation_deg: 57.481141
-  edge_length_m: 4.505468
+  centroid: [20.377555, -0.142923]
+  rotation_deg: 7.201247
+  edge_length_m: 1.315712
   antenna_offsets_deg: [45.0, -45.0]
   waypoints:
-  - [18.709484, 1.341002]
-  - [21.13152, 5.140078]
-  - [24.930596, 2.718041]
-  - [22.50856, -1.081034]
+  - [19.642423, 0.427278]
+  - [20.947756, 0.592209]
+  - [21.112687, -0.713124]
+  - [19.807353, -0.878055]
 - id: robot3
   shape: sq
-  centroid: [20.779568, 5.602104]
-  rotation_deg: 62.017739
-  edge_length_m: 3.320939
+  centroid: [11.280774, 5.700706]
+  rotation_deg: 55.102566
+  edge_length_m: 8.257094
   antenna_offsets_deg: [45.0, -45.0]
   waypoints:
-  - [18.53413, 4.914844]
-  - [20.092309, 7.847542]
-  - [23.025007, 6.289364]
-  - [21.466828, 3.356666]
+  - [5.532654, 4.676544]
+  - [10.256612, 11.448827]
+  - [17.028895, 6.724868]
+  - [12.304936, -0.047414]
 seed: 0
-search: {method: de, popsize: 64, maxiter: 3, generations: 3, candidates: 256, stop: Maximum number of
-    iterations has been exceeded., f_search: -0.882528656, refine_status: not run, refine_improved: false,
-  f_final: -0.882528656}
+search: {method: de, popsize: 64, maxiter: 3, init: feasible, generations: 3, candidates: 256, stop: Maximum
+    number of iterations has been exceeded., f_search: -1.806709177, refine_status: not run, refine_improved: false,
+  f_final: -1.806709177}

@@ -21,59 +21,59 @@ map:
 sensing: {antenna: directional, gain_dbi: 8.0, sensing_range_m: 24.070372, threshold_dbm: -30.0, theta_min_deg: 15.0}
 objective:
   weights: [2.0, 1.0, 1.0, 0.25]
-  f: -1.94228307
-  alpha: 0.727777288
-  beta: 0.030160718
-  gamma: 0.272221963
-  delta: 0.978668995
+  f: -1.962146548
+  alpha: 0.751206859
+  beta: 0.016481026
+  gamma: 0.24876484
+  delta: 0.909796062
   eta: 0.0
-  tau: 0.999999251
+  tau: 0.999971699
 robots:
 - id: robot0
   shape: sq
-  centroid: [24.767165, 2.387342]
-  rotation_deg: 56.429399
-  edge_length_m: 1.014385
+  centroid: [-6.147162, 5.192755]
+  rotation_deg: 13.424632
+  edge_length_m: 1.581305
   antenna_offsets_deg: [45.0, -45.0]
   waypoints:
-  - [24.064111, 2.245206]
-  - [24.625029, 3.090397]
-  - [25.47022, 2.529478]
-  - [24.909301, 1.684288]
+  - [-7.099774, 5.778241]
+  - [-5.561675, 6.145366]
+  - [-5.19455, 4.607268]
+  - [-6.732648, 4.240143]
 - id: robot1
   shape: sq
-  centroid: [24.407255, 2.710197]
-  rotation_deg: 42.029898
-  edge_length_m: 1.020939
+  centroid: [27.939238, -6.992493]
+  rotation_deg: 0.845233
+  edge_length_m: 5.398223
   antenna_offsets_deg: [45.0, -45.0]
   waypoints:
-  - [23.686312, 2.747602]
-  - [24.444661, 3.431139]
-  - [25.128198, 2.672791]
-  - [24.369849, 1.989254]
+  - [25.200604, -4.333491]
+  - [30.59824, -4.253859]
+  - [30.677872, -9.651495]
+  - [25.280236, -9.731127]
 - id: robot2
   shape: sq
-  centroid: [18.745252, 4.289507]
-  rotation_deg: 88.324465
-  edge_length_m: 15.36881
+  centroid: [23.230455, 2.408848]
+  rotation_deg: 48.484135
+  edge_length_m: 1.133445
   antenna_offsets_deg: [45.0, -45.0]
   waypoints:
-  - [10.839445, -3.166925]
-  - [11.28882, 12.195314]
-  - [26.651059, 11.745939]
-  - [26.201684, -3.6163]
+  - [22.430469, 2.360141]
+  - [23.181748, 3.208833]
+  - [24.03044, 2.457555]
+  - [23.279161, 1.608862]
 - id: robot3
   shape: sq
-  centroid: [11.643003, 5.471043]
-  rotation_deg: 11.296377
-  edge_length_m: 1.019003
+  centroid: [7.891425, 4.192737]
+  rotation_deg: 51.076195
+  edge_length_m: 10.68362
   antenna_offsets_deg: [45.0, -45.0]
   waypoints:
-  - [11.043569, 5.870871]
-  - [12.042831, 6.070477]
-  - [12.242438, 5.071215]
-  - [11.243176, 4.871608]
+  - [0.379406, 3.393091]
+  - [7.091778, 11.704756]
+  - [15.403444, 4.992384]
+  - [8.691072, -3.319282]
 seed: 0
-search: {method: de+casadi, popsize: 64, maxiter: 3, generations: 3, candidates: 256, stop: Maximum number
-    of iterations has been exceeded., f_search: -0.882528656, refine_status: Maximum_Iterations_Exceeded,
-  refine_improved: true, f_final: -1.94228307, refine_points: 1500, refine_maxiter: 60}
+search: {method: de+casadi, popsize: 64, maxiter: 3, init: feasible, generations: 3, candidates: 256,
+  stop: Maximum number of iterations has been exceeded., f_search: -1.806709177, refine_status: Maximum_Iterations_Exceeded,
+  refine_improved: true, f_final: -1.962146548, refine_points: 1500, refine_maxiter: 60}

@@ -21,59 +21,59 @@ map:
 sensing: {antenna: directional, gain_dbi: 8.0, sensing_range_m: 24.070372, threshold_dbm: -30.0, theta_min_deg: 15.0}
 objective:
   weights: [2.0, 1.0, 1.0, 0.25]
-  f: -1.302745337
-  alpha: 0.461921009
-  beta: 0.169925886
-  gamma: 0.390116551
-  delta: 0.634850622
+  f: -1.808273486
+  alpha: 0.634186326
+  beta: 0.029933069
+  gamma: 0.364024683
+  delta: 0.823236877
   eta: 0.0
-  tau: 0.852037559
+  tau: 0.998211009
 robots:
 - id: robot0
   shape: tri
-  centroid: [5.14323, 3.583337]
-  rotation_deg: 16.663006
-  edge_length_m: 3.996261
+  centroid: [16.081886, 3.916724]
+  rotation_deg: 2.185129
+  edge_length_m: 1.127944
   antenna_offsets_deg: [30.0, -30.0]
   waypoints:
-  - [2.898213, 4.115568]
-  - [6.726663, 5.261464]
-  - [5.804813, 1.372981]
+  - [15.505909, 4.220593]
+  - [16.633032, 4.2636]
+  - [16.106715, 3.265979]
 - id: robot1
   shape: tri
-  centroid: [25.177569, 4.37825]
-  rotation_deg: 38.158592
-  edge_length_m: 12.120636
+  centroid: [-2.554366, -1.176149]
+  rotation_deg: 115.116764
+  edge_length_m: 3.417629
   antenna_offsets_deg: [30.0, -30.0]
   waypoints:
-  - [18.250542, 3.38516]
-  - [27.781042, 10.873777]
-  - [29.501124, -1.124187]
+  - [-2.722333, -3.142156]
+  - [-4.172995, -0.047682]
+  - [-0.767771, -0.338609]
 - id: robot2
   shape: sq
-  centroid: [27.361042, 4.137472]
-  rotation_deg: 54.888449
-  edge_length_m: 2.320249
+  centroid: [26.748853, 1.567699]
+  rotation_deg: 32.656018
+  edge_length_m: 11.038765
   antenna_offsets_deg: [45.0, -45.0]
   waypoints:
-  - [25.744752, 3.85572]
-  - [27.07929, 5.753762]
-  - [28.977332, 4.419224]
-  - [27.642794, 2.521182]
+  - [19.123719, 3.236379]
+  - [28.417534, 9.192833]
+  - [34.373987, -0.100982]
+  - [25.080172, -6.057436]
 - id: robot3
   shape: hex
-  centroid: [27.882958, 7.46551]
-  rotation_deg: 29.118236
-  edge_length_m: 2.094475
+  centroid: [10.853574, 5.754076]
+  rotation_deg: 13.351255
+  edge_length_m: 1.362301
   antenna_offsets_deg: [60.0, -60.0]
   waypoints:
-  - [26.08542, 8.540537]
-  - [27.91519, 9.559737]
-  - [29.712728, 8.484709]
-  - [29.680496, 6.390482]
-  - [27.850726, 5.371283]
-  - [26.053188, 6.44631]
+  - [9.918397, 6.744685]
+  - [11.243878, 7.059267]
+  - [12.179055, 6.068658]
+  - [11.788751, 4.763467]
+  - [10.46327, 4.448884]
+  - [9.528093, 5.439493]
 seed: 0
-search: {method: de, popsize: 64, maxiter: 3, generations: 3, candidates: 256, stop: Maximum number of
-    iterations has been exceeded., f_search: -1.302745337, refine_status: not run, refine_improved: false,
-  f_final: -1.302745337}
+search: {method: de, popsize: 64, maxiter: 3, init: feasible, generations: 3, candidates: 256, stop: Maximum
+    number of iterations has been exceeded., f_search: -1.808273486, refine_status: not run, refine_improved: false,
+  f_final: -1.808273486}

@@ -21,59 +21,59 @@ map:
 sensing: {antenna: directional, gain_dbi: 8.0, sensing_range_m: 24.070372, threshold_dbm: -30.0, theta_min_deg: 15.0}
 objective:
   weights: [2.0, 1.0, 1.0, 0.25]
-  f: -2.014645398
-  alpha: 0.818772798
-  beta: 0.038190137
-  gamma: 0.171131847
-  delta: 0.976632367
+  f: -2.004348269
+  alpha: 0.828225608
+  beta: 0.050163658
+  gamma: 0.162440607
+  delta: 0.942480418
   eta: 0.0
-  tau: 0.989904645
+  tau: 0.990666215
 robots:
 - id: robot0
   shape: tri
-  centroid: [-2.290909, 1.263629]
-  rotation_deg: 69.368134
-  edge_length_m: 10.896281
+  centroid: [14.670057, 3.657607]
+  rotation_deg: 5.055243
+  edge_length_m: 1.190269
   antenna_offsets_deg: [30.0, -30.0]
   waypoints:
-  - [-7.154373, -2.726738]
-  - [-3.314935, 7.470696]
-  - [3.596582, -0.953071]
+  - [14.04696, 3.947431]
+  - [15.2326, 4.052313]
+  - [14.73061, 2.973078]
 - id: robot1
   shape: tri
-  centroid: [22.50463, 4.021078]
-  rotation_deg: 35.166114
-  edge_length_m: 20.407466
+  centroid: [-0.036951, 1.305839]
+  rotation_deg: 50.624718
+  edge_length_m: 6.629573
   antenna_offsets_deg: [30.0, -30.0]
   waypoints:
-  - [10.770236, 2.960161]
-  - [27.453047, 14.71382]
-  - [29.290608, -5.610748]
+  - [-3.619218, -0.042411]
+  - [0.586564, 5.082298]
+  - [2.921801, -1.12237]
 - id: robot2
   shape: sq
-  centroid: [24.680492, 2.337605]
-  rotation_deg: 39.801573
-  edge_length_m: 1.002693
+  centroid: [22.372671, 3.526496]
+  rotation_deg: 31.562872
+  edge_length_m: 13.816661
   antenna_offsets_deg: [45.0, -45.0]
   waypoints:
-  - [23.974397, 2.401845]
-  - [24.744732, 3.0437]
-  - [25.386587, 2.273365]
-  - [24.616252, 1.63151]
+  - [12.870261, 5.796798]
+  - [24.642972, 13.028906]
+  - [31.875081, 1.256195]
+  - [20.102369, -5.975914]
 - id: robot3
   shape: hex
-  centroid: [22.280755, 11.47695]
-  rotation_deg: 20.187141
-  edge_length_m: 1.005563
+  centroid: [12.328289, 7.096111]
+  rotation_deg: 3.073788
+  edge_length_m: 1.061481
   antenna_offsets_deg: [60.0, -60.0]
   waypoints:
-  - [21.508342, 12.120794]
-  - [22.452133, 12.467801]
-  - [23.224546, 11.823957]
-  - [23.053168, 10.833106]
-  - [22.109376, 10.486099]
-  - [21.336963, 11.129943]
+  - [11.749019, 7.985598]
+  - [12.808973, 8.042517]
+  - [13.388243, 7.153029]
+  - [12.907559, 6.206623]
+  - [11.847605, 6.149704]
+  - [11.268335, 7.039192]
 seed: 0
-search: {method: de+casadi, popsize: 64, maxiter: 3, generations: 3, candidates: 256, stop: Maximum number
-    of iterations has been exceeded., f_search: -1.302745337, refine_status: Maximum_Iterations_Exceeded,
-  refine_improved: true, f_final: -2.014645398, refine_points: 1500, refine_maxiter: 60}
+search: {method: de+casadi, popsize: 64, maxiter: 3, init: feasible, generations: 3, candidates: 256,
+  stop: Maximum number of iterations has been exceeded., f_search: -1.808273486, refine_status: Maximum_Iterations_Exceeded,
+  refine_improved: true, f_final: -2.004348269, refine_points: 1500, refine_maxiter: 60}

@@ -21,55 +21,55 @@ map:
 sensing: {antenna: directional, gain_dbi: 8.0, sensing_range_m: 24.070372, threshold_dbm: -30.0, theta_min_deg: 15.0}
 objective:
   weights: [2.0, 1.0, 1.0, 0.25]
-  f: 99.116885306
-  alpha: 0.719168236
-  beta: 0.252723849
-  gamma: 0.207739813
-  delta: 0.614459134
-  eta: 100.663852525
-  tau: 0.926908049
+  f: -1.772627694
+  alpha: 0.60008248
+  beta: 0.005492693
+  gamma: 0.352669023
+  delta: 0.901145622
+  eta: 0.0
+  tau: 0.952751502
 robots:
 - id: robot0
   shape: tri
-  centroid: [26.485302, 4.424299]
-  rotation_deg: 63.749065
-  edge_length_m: 16.717652
+  centroid: [3.049719, -2.209474]
+  rotation_deg: 110.637135
+  edge_length_m: 1.332595
   antenna_offsets_deg: [30.0, -30.0]
   waypoints:
-  - [18.459919, -0.937901]
-  - [25.854192, 14.055585]
-  - [35.141795, 0.155213]
+  - [2.924552, -2.968598]
+  - [2.454881, -1.721514]
+  - [3.769723, -1.938309]
 - id: robot1
   shape: tri
-  centroid: [10.112838, 5.825689]
-  rotation_deg: 60.145997
-  edge_length_m: 9.973653
+  centroid: [-5.854968, 2.339655]
+  rotation_deg: 40.494776
+  edge_length_m: 3.739751
   antenna_offsets_deg: [30.0, -30.0]
   waypoints:
-  - [5.133364, 2.933846]
-  - [10.098165, 11.583961]
-  - [15.106984, 2.95926]
+  - [-7.977995, 1.946376]
+  - [-5.134044, 4.374891]
+  - [-4.452864, 0.6977]
 - id: robot2
   shape: tri
-  centroid: [30.203402, 5.228103]
-  rotation_deg: 22.476998
-  edge_length_m: 7.649788
+  centroid: [21.740687, 2.781881]
+  rotation_deg: 11.810293
+  edge_length_m: 20.355666
   antenna_offsets_deg: [30.0, -30.0]
   waypoints:
-  - [25.824811, 5.806344]
-  - [32.893468, 8.730954]
-  - [31.891926, 1.147012]
+  - [10.575625, 6.450544]
+  - [30.500374, 10.616777]
+  - [24.146063, -8.721679]
 - id: robot3
   shape: tri
-  centroid: [8.447536, 5.853962]
-  rotation_deg: 26.016248
-  edge_length_m: 5.136876
+  centroid: [20.786554, -6.36096]
+  rotation_deg: 15.958614
+  edge_length_m: 1.051824
   antenna_offsets_deg: [30.0, -30.0]
   waypoints:
-  - [5.488925, 6.060005]
-  - [10.10528, 8.313172]
-  - [9.748402, 3.188708]
+  - [20.197428, -6.213623]
+  - [21.208715, -5.924431]
+  - [20.953519, -6.944827]
 seed: 0
-search: {method: de, popsize: 64, maxiter: 3, generations: 3, candidates: 256, stop: Maximum number of
-    iterations has been exceeded., f_search: 99.116885306, refine_status: not run, refine_improved: false,
-  f_final: 99.116885306}
+search: {method: de, popsize: 64, maxiter: 3, init: feasible, generations: 3, candidates: 256, stop: Maximum
+    number of iterations has been exceeded., f_search: -1.772627694, refine_status: not run, refine_improved: false,
+  f_final: -1.772627694}

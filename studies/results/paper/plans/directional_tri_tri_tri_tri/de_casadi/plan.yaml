@@ -21,55 +21,55 @@ map:
 sensing: {antenna: directional, gain_dbi: 8.0, sensing_range_m: 24.070372, threshold_dbm: -30.0, theta_min_deg: 15.0}
 objective:
   weights: [2.0, 1.0, 1.0, 0.25]
-  f: 97.971994217
-  alpha: 0.857928071
-  beta: 0.069630152
-  gamma: 0.142071929
-  delta: 0.987320956
-  eta: 100.007122375
-  tau: 1.0
+  f: -2.037980102
+  alpha: 0.806647862
+  beta: 0.011198787
+  gamma: 0.188141902
+  delta: 0.990965048
+  eta: 0.0
+  tau: 0.994789765
 robots:
 - id: robot0
   shape: tri
-  centroid: [25.416444, 2.497447]
-  rotation_deg: 58.794885
-  edge_length_m: 18.344301
+  centroid: [5.295512, 3.180709]
+  rotation_deg: 9.527292
+  edge_length_m: 1.001263
   antenna_offsets_deg: [30.0, -30.0]
   waypoints:
-  - [16.134948, -2.604019]
-  - [25.639192, 13.086192]
-  - [34.475191, -2.989831]
+  - [4.753944, 3.382898]
+  - [5.741397, 3.548625]
+  - [5.391194, 2.610603]
 - id: robot1
   shape: tri
-  centroid: [4.492721, 2.166057]
-  rotation_deg: 52.517622
-  edge_length_m: 14.956355
+  centroid: [-3.155896, 2.441141]
+  rotation_deg: 100.045561
+  edge_length_m: 10.632046
   antenna_offsets_deg: [30.0, -30.0]
   waypoints:
-  - [-3.484013, -1.140889]
-  - [5.617189, 10.727585]
-  - [11.344988, -3.088524]
+  - [-5.25077, -3.328749]
+  - [-7.105331, 7.140301]
+  - [2.888413, 3.511873]
 - id: robot2
   shape: tri
-  centroid: [24.974063, 2.336824]
-  rotation_deg: 27.941277
-  edge_length_m: 1.074108
+  centroid: [23.016567, 3.255416]
+  rotation_deg: 33.792444
+  edge_length_m: 20.827956
   antenna_offsets_deg: [30.0, -30.0]
   waypoints:
-  - [24.354327, 2.359101]
-  - [25.303224, 2.862392]
-  - [25.264638, 1.788978]
+  - [11.017873, 2.460053]
+  - [28.327109, 14.044271]
+  - [29.704718, -6.738076]
 - id: robot3
   shape: tri
-  centroid: [11.667694, 5.789803]
-  rotation_deg: 23.394924
-  edge_length_m: 1.022034
+  centroid: [25.813541, 0.021118]
+  rotation_deg: 4.04315
+  edge_length_m: 1.006062
   antenna_offsets_deg: [30.0, -30.0]
   waypoints:
-  - [11.081538, 5.857676]
-  - [12.019551, 6.263492]
-  - [11.901992, 5.248241]
+  - [25.291284, 0.275353]
+  - [26.294843, 0.346288]
+  - [25.854495, -0.558287]
 seed: 0
-search: {method: de+casadi, popsize: 64, maxiter: 3, generations: 3, candidates: 256, stop: Maximum number
-    of iterations has been exceeded., f_search: 99.116885306, refine_status: Maximum_Iterations_Exceeded,
-  refine_improved: true, f_final: 97.971994217, refine_points: 1500, refine_maxiter: 60}
+search: {method: de+casadi, popsize: 64, maxiter: 3, init: feasible, generations: 3, candidates: 256,
+  stop: Maximum number of iterations has been exceeded., f_search: -1.772627694, refine_status: Maximum_Iterations_Exceeded,
+  refine_improved: true, f_final: -2.037980102, refine_points: 1500, refine_maxiter: 60}

@@ -82,6 +82,6 @@ robots:
   - [7.044469, -3.500833]
   - [1.772796, 4.370195]
 seed: 0
-search: {method: de+casadi, popsize: 64, maxiter: 2000, generations: 2000, candidates: 128064, stop: Maximum
-    number of iterations has been exceeded., f_search: -1.504705912, refine_status: Maximum_Iterations_Exceeded,
+search: {method: de+casadi, popsize: 64, maxiter: 2000, init: latinhypercube, generations: 2000, candidates: 128064,
+  stop: Maximum number of iterations has been exceeded., f_search: -1.504705912, refine_status: Maximum_Iterations_Exceeded,
   refine_improved: false, f_final: -1.504705912, refine_points: 1500, refine_maxiter: 60}

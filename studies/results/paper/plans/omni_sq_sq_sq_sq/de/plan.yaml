@@ -74,6 +74,6 @@ robots:
   - [34.498409, -4.110461]
   - [26.705067, -11.499761]
 seed: 0
-search: {method: de, popsize: 64, maxiter: 2000, generations: 2000, candidates: 128064, stop: Maximum
-    number of iterations has been exceeded., f_search: -1.733974841, refine_status: not run, refine_improved: false,
-  f_final: -1.733974841}
+search: {method: de, popsize: 64, maxiter: 2000, init: latinhypercube, generations: 2000, candidates: 128064,
+  stop: Maximum number of iterations has been exceeded., f_search: -1.733974841, refine_status: not run,
+  refine_improved: false, f_final: -1.733974841}

@@ -74,6 +74,6 @@ robots:
   - [-5.327548, -3.498437]
   - [-8.503409, 1.997076]
 seed: 0
-search: {method: de, popsize: 64, maxiter: 2000, generations: 2000, candidates: 128064, stop: Maximum
-    number of iterations has been exceeded., f_search: -1.634987425, refine_status: not run, refine_improved: false,
-  f_final: -1.634987425}
+search: {method: de, popsize: 64, maxiter: 2000, init: latinhypercube, generations: 2000, candidates: 128064,
+  stop: Maximum number of iterations has been exceeded., f_search: -1.634987425, refine_status: not run,
+  refine_improved: false, f_final: -1.634987425}

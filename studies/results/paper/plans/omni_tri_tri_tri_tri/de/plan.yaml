@@ -70,6 +70,6 @@ robots:
   - [12.547964, 12.518076]
   - [15.033583, 4.600299]
 seed: 0
-search: {method: de, popsize: 64, maxiter: 2000, generations: 1152, candidates: 73792, stop: 'stopped:
-    no improvement over 150 generations', f_search: -1.401630066, refine_status: not run, refine_improved: false,
-  f_final: -1.401630066}
+search: {method: de, popsize: 64, maxiter: 2000, init: latinhypercube, generations: 1152, candidates: 73792,
+  stop: 'stopped: no improvement over 150 generations', f_search: -1.401630066, refine_status: not run,
+  refine_improved: false, f_final: -1.401630066}
