@@ -57,7 +57,7 @@ from planner.design import DEFAULT_WEIGHTS as PLAN_ROUTES_WEIGHTS
 
 from .execute import TaskProgress, run_tasks
 from .simulate import Emitter, SimOptions
-from .store import ResultStore
+from .store import ResultStore, code_digest
 from .trials import draw_protocol_emitters, run_trial
 
 __all__ = [
@@ -247,6 +247,7 @@ class PaperStudy:
             "kind": "paper",
             "protocol": PROTOCOL_VERSION,
             "package_version": package_version(),
+            "code": code_digest(),
             "trials": self.trials,
             "seed": self.seed,
             "weights": {c: list(w) for c, w in self.weights.items()},

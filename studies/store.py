@@ -13,6 +13,9 @@ A damaged line anywhere else is an error: the file is not this module's to repai
 
 from __future__ import annotations
 
+import functools
+import hashlib
+import importlib
 import json
 import os
 from collections.abc import Iterator, Mapping
@@ -22,7 +25,27 @@ from typing import Any
 from geometry.atomic import atomic_write_text
 from geometry.errors import InputError, describe
 
-__all__ = ["ResultStore", "task_key"]
+__all__ = ["ResultStore", "code_digest", "task_key"]
+
+#: The toolkit's packages whose code a study's results depend on.
+_PACKAGES = ("geometry", "objectives", "planner", "localize", "studies")
+
+
+@functools.lru_cache(maxsize=1)
+def code_digest() -> str:
+    """SHA-256 (hex, first 16 digits) of the toolkit's Python sources.
+
+    Studies put it in their store header, so that a study resumed after the code changed
+    is refused instead of mixing results of two versions of the code (the package
+    version alone does not change between commits)."""
+    h = hashlib.sha256()
+    for name in _PACKAGES:
+        root = Path(importlib.import_module(name).__file__).parent
+        for f in sorted(root.rglob("*.py")):
+            h.update(f"{name}/{f.relative_to(root).as_posix()}\0".encode())
+            h.update(f.read_bytes())
+            h.update(b"\0")
+    return h.hexdigest()[:16]
 
 
 def task_key(key: Any) -> str:

@@ -59,7 +59,7 @@ from planner.design import DEFAULT_WEIGHTS, DesignOptions, design
 from planner.plan import dump_plan, package_version
 
 from .execute import TaskProgress, run_tasks
-from .store import ResultStore
+from .store import ResultStore, code_digest
 from .trials import draw_protocol_emitters, run_trial
 
 __all__ = [
@@ -291,6 +291,7 @@ class SweepSpec:
         return {
             "kind": "sweep",
             "version": package_version(),
+            "code": code_digest(),
             "map_sha256": map_fingerprint(self.world),
             "shapes": list(self.shapes),
             "antenna": s.antenna,

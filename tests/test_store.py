@@ -65,3 +65,16 @@ def test_not_a_store_is_an_error(tmp_path):
 def test_task_key_is_canonical():
     assert task_key({"b": 1, "a": [1, 2]}) == task_key({"a": [1, 2], "b": 1})
     assert task_key(["x", 1]) != task_key(["x", "1"])
+
+
+def test_code_digest_is_stable_and_names_the_code(tmp_path):
+    from studies.store import code_digest
+
+    d = code_digest()
+    assert len(d) == 16 and int(d, 16) >= 0
+    code_digest.cache_clear()
+    assert code_digest() == d
+    # A header that differs only in the code digest is refused, naming it.
+    ResultStore(tmp_path / "c.jsonl", {**HEADER, "code": d})
+    with pytest.raises(InputError, match="code = "):
+        ResultStore(tmp_path / "c.jsonl", {**HEADER, "code": "0" * 16})
