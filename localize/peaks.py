@@ -65,7 +65,12 @@ The robust estimator (:func:`robust_lines`)
     Standard errors come from the Jacobian at the solution, ``cov = σ̂²·(JᵀJ)⁻¹``, with the
     residual variance pooled with the nominal receiver noise as a prior worth
     ``PRIOR_DOF`` readings: ``σ̂² = (Σr² + ν₀·noise_db²)/(n − p + ν₀)`` (so fits on a handful
-    of readings neither claim a tiny error nor fail).
+    of readings neither claim a tiny error nor fail), then multiplied by ``(1 + ρ)/(1 − ρ)``
+    for the lag-1 correlation ρ of the residuals in reading order (clipped to [0, 0.9];
+    at least 8 readings): misfit that moves a stretch of the profile together, such as
+    correlated shadowing, holds fewer independent readings than its count.  The same σ̂²
+    scales the likelihood-ratio test below, so shadowing bumps are also less often taken
+    for peaks.
 
     A group gives **no line** when it has too few readings for a fit: fewer than
     ``min_readings`` valid readings on an omni edge, fewer than 4 main-lobe readings on a
@@ -502,6 +507,26 @@ def _pooled_sigma2(resid: np.ndarray, n_params: int, noise_db: float) -> float:
     return float((np.sum(resid**2) + PRIOR_DOF * noise_db**2) / (max(dof, 0) + PRIOR_DOF))
 
 
+#: Largest lag-1 correlation of a fit's residuals taken into account.
+_MAX_RHO = 0.9
+
+
+def _correlation_inflation(resid: np.ndarray) -> float:
+    """Variance factor ``(1 + ρ)/(1 − ρ)`` for residuals with lag-1 correlation ``ρ``
+    (in reading order, clipped to [0, 0.9]): correlated misfit, such as shadowing that
+    moves a stretch of the profile together, carries fewer independent readings than
+    its count."""
+    r = np.asarray(resid, dtype=float)
+    if r.size < 8:
+        return 1.0
+    r = r - r.mean()
+    den = float(r @ r)
+    if den <= 0:
+        return 1.0
+    rho = min(max(float(r[:-1] @ r[1:]) / den, 0.0), _MAX_RHO)
+    return (1.0 + rho) / (1.0 - rho)
+
+
 def _cov(jac: np.ndarray, sigma2: float) -> np.ndarray | None:
     jtj = jac.T @ jac
     try:
@@ -604,7 +629,7 @@ def _accept(g: _Group, st: _Settings, res: Any, build: Any, *, n: int, n_fit: in
     test against a straight profile, of a finished fit."""
     p = res.x
     rms = float(np.sqrt(np.mean(res.fun**2)))
-    sigma2 = _pooled_sigma2(res.fun, p.size, st.noise_db)
+    sigma2 = _pooled_sigma2(res.fun, p.size, st.noise_db) * _correlation_inflation(res.fun)
     cov = _cov(res.jac, sigma2)
     common: dict[str, Any] = dict(n_readings=n, n_fit=n_fit, peak=float(p[1]),
                                   params=tuple(map(float, p)), rms_db=rms)
