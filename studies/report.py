@@ -232,6 +232,20 @@ def periphery_split(world: Map, xs: Sequence[float], ys: Sequence[float]
     return d <= med, near, med
 
 
+def _failures_concentrated(fail: np.ndarray, where: np.ndarray
+                           ) -> tuple[tuple[int, int, int, int], float, bool | None]:
+    """Failures inside ``where`` against outside it: the four counts (failures and trials
+    inside, failures and trials outside), the one-sided Fisher p-value, and the verdict
+    "failures are more frequent inside, at p < ALPHA" (None when not testable)."""
+    counts = (int(fail[where].sum()), int(where.sum()), int(fail[~where].sum()),
+              int((~where).sum()))
+    f_in, n_in, f_out, n_out = counts
+    p = _fisher_greater(f_in, n_in, f_out, n_out)
+    if math.isnan(p) or fail.sum() == 0:
+        return counts, p, None
+    return counts, p, bool(f_in / n_in > f_out / n_out and p < ALPHA)
+
+
 def _fisher_greater(fail_a: int, n_a: int, fail_b: int, n_b: int) -> float:
     from scipy.stats import fisher_exact  # noqa: PLC0415
 
@@ -297,18 +311,12 @@ def findings(rows: Sequence["TrialRow"], summaries: Sequence[Summary],
             outer, corner, med = periphery_split(world, [r.x for r in omni],
                                                  [r.y for r in omni])
             fail = np.array([not r.success for r in omni])
-            fo, no_, fi, ni = int(fail[outer].sum()), int(outer.sum()), \
-                int(fail[~outer].sum()), int((~outer).sum())
-            p = _fisher_greater(fo, no_, fi, ni)
-            add("Omni failures sit on the map's periphery",
-                None if math.isnan(p) or fail.sum() == 0 else bool(fo / no_ > fi / ni and p < ALPHA),
+            (fo, no_, fi, ni), p, verdict = _failures_concentrated(fail, outer)
+            add("Omni failures sit on the map's periphery", verdict,
                 f"failure rate {fo}/{no_} within {med:.1f} m of the edge (outer half) vs "
                 f"{fi}/{ni} further in; one-sided Fisher p = {_fmt(p, '', 3)}")
-            fc, nc, fr, nr = int(fail[corner].sum()), int(corner.sum()), \
-                int(fail[~corner].sum()), int((~corner).sum())
-            p = _fisher_greater(fc, nc, fr, nr)
-            add("Omni failures sit in the map's corners",
-                None if math.isnan(p) or fail.sum() == 0 else bool(fc / nc > fr / nr and p < ALPHA),
+            (fc, nc, fr, nr), p, verdict = _failures_concentrated(fail, corner)
+            add("Omni failures sit in the map's corners", verdict,
                 f"failure rate {fc}/{nc} within {CORNER_RADIUS_M:g} m of a convex corner vs "
                 f"{fr}/{nr} elsewhere; one-sided Fisher p = {_fmt(p, '', 3)}")
 
