@@ -202,7 +202,8 @@ class Estimate:
     x, y
         The estimate, metres (None when no point could be formed).
     lines_used
-        Lines that entered the final solve (after outlier rejection).
+        Bearing lines that entered the final solve (after outlier rejection); range lines
+        (:mod:`localize.peaks`) are not counted, as they are not bearings.
     covariance
         (2, 2) covariance of ``(x, y)``, m², or None.
     ellipse95
