@@ -119,7 +119,8 @@ def _add_simulate(sub: Any) -> None:
 def build_parser() -> argparse.ArgumentParser:
     """The ``run-study`` parser (its ``error`` raises InputError)."""
     p = _Parser(prog=PROG, description="Validation studies of patrol plans: RF simulation "
-                "of RSS logs (and, later, Monte Carlo paper reproduction and weight sweeps).")
+                "of RSS logs (simulate), the seed paper's reproduction (paper) and studies "
+                "of the objective's weights (sweep).")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", required=True,
                            parser_class=_Parser)
     _add_simulate(sub)
