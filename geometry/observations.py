@@ -162,6 +162,15 @@ def angular_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return np.minimum(d, np.pi - d)
 
 
+def angular_spread(directions: np.ndarray) -> float:
+    """Largest angle modulo π between two of the line ``directions``, in [0, π/2]
+    (0 for fewer than two)."""
+    phi = np.asarray(directions, dtype=float).reshape(-1)
+    if phi.size < 2:
+        return 0.0
+    return float(angular_distance(phi[:, None], phi[None, :]).max())
+
+
 def _unit(angle: np.ndarray) -> np.ndarray:
     return np.stack([np.cos(angle), np.sin(angle)], axis=-1)
 

@@ -185,6 +185,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import least_squares
 
+from geometry.observations import angular_spread
 from geometry.sensing import DEFAULT_DIRECTIONAL_GAIN_DBI
 
 __all__ = [
@@ -332,6 +333,7 @@ class _Group:
     def __init__(self, key: tuple[str, str, str, int]) -> None:
         self.robot, self.kind, self.antenna, self.group = key
         self.runs: list[Any] = []
+        self._jitter: float | None = None
 
     def finish(self, log: Any) -> "_Group":
         rows, pos, length, run_id = [], [], [], []
@@ -360,7 +362,12 @@ class _Group:
     def pose_jitter(self) -> float:
         """Scatter (m) of the logged positions about the run's own path: perpendicular to
         the heading on an edge, about the mean position in a turn in place; pooled over
-        the group's runs.  0 for a log with exact poses."""
+        the group's runs.  0 for a log with exact poses.  Computed once per group."""
+        if self._jitter is None:
+            self._jitter = self._pose_jitter()
+        return self._jitter
+
+    def _pose_jitter(self) -> float:
         ss, dof = 0.0, 0
         if self.kind == "edge":
             h = self.heading()
@@ -1075,8 +1082,7 @@ def robust_lines(
             lines.append(_weaken(ln, sigma_floor_m))
     if ranges:
         levels = _OmniLevels(log, noise_db)
-        lines.extend(r for f in fits if (r := _range_line(
-            f, f.floor_m if math.isfinite(f.floor_m) else sigma_floor_m, levels)) is not None)
+        lines.extend(r for f in fits if (r := _range_line(f, levels)) is not None)
     return lines
 
 
@@ -1098,7 +1104,7 @@ class _OmniLevels:
 
     def __init__(self, log: Any, noise_db: float) -> None:
         rss = np.asarray(log.rss, dtype=float)
-        omni = np.array([_is_omni(a) for a in np.asarray(log.antenna)], dtype=bool)
+        omni = np.asarray(log.antenna).astype(str) == "omni"  # as _is_omni, vectorised
         m = omni & np.isfinite(rss)
         self.x = np.asarray(log.x, dtype=float)[m]
         self.y = np.asarray(log.y, dtype=float)[m]
@@ -1121,16 +1127,10 @@ WEAK_FALLBACK_ANGLE = math.radians(15.0)
 
 def _spread(lines: Sequence[BearingLine]) -> bool:
     """Whether two of the lines differ in direction by WEAK_FALLBACK_ANGLE (mod π)."""
-    if len(lines) < 2:
-        return False
-    phi = np.array([ln.direction for ln in lines]) % math.pi
-    d = np.abs(phi[:, None] - phi[None, :])
-    d = np.minimum(d, math.pi - d)
-    return bool(d.max() >= WEAK_FALLBACK_ANGLE)
+    return angular_spread([ln.direction for ln in lines]) >= WEAK_FALLBACK_ANGLE
 
 
-def _range_line(fit: PeakFit, floor: float, levels: _OmniLevels | None = None
-                ) -> BearingLine | None:
+def _range_line(fit: PeakFit, levels: _OmniLevels | None = None) -> BearingLine | None:
     """The range line of an accepted edge fit, or None.  Directional: at ``ρ`` along the
     boresight.  Omni: at ``d`` from the edge, its side fixed when the log's RSS levels
     favour one side by :data:`SIDE_LEVEL_MARGIN`, else both anchors are left to
@@ -1142,7 +1142,7 @@ def _range_line(fit: PeakFit, floor: float, levels: _OmniLevels | None = None
     d, se = float(fit.params[2]), float(fit.params_se[2])
     if not (math.isfinite(d) and math.isfinite(se) and d > 0 and se > 0):
         return None
-    sigma = math.hypot(se, floor)
+    sigma = math.hypot(se, fit.floor_m)  # accepted edge fits always carry their floor
     n = np.array([math.cos(line.direction), math.sin(line.direction)])
     foot = np.asarray(line.point, dtype=float)
     near, far = foot + d * n, foot - d * n

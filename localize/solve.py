@@ -106,7 +106,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -114,6 +114,8 @@ import shapely
 import shapely.ops
 from scipy.optimize import brentq
 from shapely.geometry import Point, Polygon
+
+from geometry.observations import angular_spread
 
 __all__ = [
     "CHI2_2_95",
@@ -374,15 +376,6 @@ def _huber_scale(z: np.ndarray, k: float) -> float:
     return kk * kk * float(np.sum(psi * psi)) / (m - 2) / mu**2
 
 
-def _angle_spread(a: np.ndarray) -> float:
-    """Largest angle (rad, in [0, π/2]) between two of the lines with rows ``a``."""
-    if a.shape[0] < 2:
-        return 0.0
-    phi = np.arctan2(a[:, 1], -a[:, 0]) % math.pi
-    d = np.abs(phi[:, None] - phi[None, :])
-    return float(np.minimum(d, math.pi - d).max())
-
-
 def _huber_cost(z: np.ndarray, k: float) -> np.ndarray:
     """Σ huber(z, k) over the last axis, in cvxpy's scaling (z² inside, 2k|z| − k² beyond)."""
     a = np.abs(z)
@@ -418,6 +411,7 @@ def choose_sides(lines: Sequence[Any], world: Any = None, *, huber_k: float = 1.
     amb = [i for i, ln in enumerate(lines) if getattr(ln, "mirror", None) is not None]
     if not amb:
         return lines
+    ambiguous = set(amb)
     a, b_near = line_rows(lines)
     mirrored = [lines[i] for i in amb]
     _, b_far = line_rows([_reanchor(ln, ln.mirror) for ln in mirrored])
@@ -425,7 +419,7 @@ def choose_sides(lines: Sequence[Any], world: Any = None, *, huber_k: float = 1.
     sw = np.sqrt(w)
     normal = a.T @ (w[:, None] * a)
     if not _well_posed(normal):
-        return [ln for i, ln in enumerate(lines) if i not in set(amb)]
+        return [ln for i, ln in enumerate(lines) if i not in ambiguous]
     allowed = np.ones((len(amb), 2), dtype=bool)  # [near, far]
     if world is not None:
         free = getattr(world, "free", world)
@@ -444,7 +438,7 @@ def choose_sides(lines: Sequence[Any], world: Any = None, *, huber_k: float = 1.
     ok = allowed[np.arange(len(amb))[None, :], combos].all(axis=1)
     cost = np.where(ok, cost, np.inf)
     if not np.isfinite(cost).any():
-        return [ln for i, ln in enumerate(lines) if i not in set(amb)]
+        return [ln for i, ln in enumerate(lines) if i not in ambiguous]
     best = int(np.argmin(cost))
     keep: dict[int, Any] = {}
     for j, i in enumerate(amb):
@@ -459,12 +453,10 @@ def choose_sides(lines: Sequence[Any], world: Any = None, *, huber_k: float = 1.
         ln = mirrored[j]
         keep[i] = _reanchor(ln, ln.mirror if side == 1 else ln.point)
     return [keep.get(i, ln) for i, ln in enumerate(lines)
-            if i not in set(amb) or i in keep]
+            if i not in ambiguous or i in keep]
 
 
 def _reanchor(line: Any, point: tuple[float, float]) -> Any:
-    from dataclasses import replace  # noqa: PLC0415
-
     return replace(line, point=(float(point[0]), float(point[1])), mirror=None)
 
 
@@ -638,7 +630,8 @@ class RobustSolver:
         w = np.array([float(ln.weight) for ln in lines])
         if not _well_posed(a.T @ (w[:, None] * a)):
             return Estimate(False, None, None, m, reason="lines are parallel")
-        if self.min_angle > 0 and _angle_spread(a) < self.min_angle:
+        if (self.min_angle > 0
+                and angular_spread([ln.direction for ln in lines]) < self.min_angle):
             return Estimate(False, None, None, bearings, reason=(
                 f"no two lines differ in direction by {math.degrees(self.min_angle):g} "
                 "degrees or more (the crossing is not determined)"))
@@ -725,9 +718,7 @@ class RobustSolver:
             qt = self._solve_once(a, b, w, hm, hv)
             if qt is None:
                 continue
-            z = np.abs(np.sqrt(w) * (a @ qt - b))
-            k = self.huber_k
-            f = float(np.sum(np.where(z <= k, z * z, 2.0 * k * z - k * k)))
+            f = float(_huber_cost(np.sqrt(w) * (a @ qt - b), self.huber_k))
             if f < best_f:
                 best, best_f = qt, f
         return best
