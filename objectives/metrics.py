@@ -36,6 +36,7 @@ __all__ = [
     "line_directions",
     "direction_diversity",
     "route_penalty",
+    "routes_inside",
     "metrics",
     "objective_value",
     "check_weights",
@@ -117,15 +118,34 @@ def direction_diversity(patrols: Sequence[Patrol], antenna: str) -> float:
     return float(np.clip(1.0 - resultant, 0.0, 1.0))
 
 
+def _check_clearance(clearance: float) -> None:
+    if not math.isfinite(clearance) or clearance < 0:
+        raise InputError("clearance", "", "a distance >= 0 m", describe(clearance))
+
+
+def _grown_routes(patrols: Sequence[Patrol], clearance: float) -> np.ndarray:
+    routes = np.array([p.route for p in patrols], dtype=object)
+    return shapely.buffer(routes, clearance, quad_segs=4) if clearance > 0 else routes
+
+
+def routes_inside(patrols: Sequence[Patrol], free: shapely.Geometry,
+                  clearance: float = DEFAULT_CLEARANCE) -> np.ndarray:
+    """Per patrol, whether its route grown by ``clearance`` lies in free space (the test
+    behind η), as a bool array."""
+    _check_clearance(clearance)
+    if not patrols:
+        return np.zeros(0, dtype=bool)
+    shapely.prepare(free)  # in place; repeated containment tests against M get faster
+    return np.asarray(shapely.covers(free, _grown_routes(patrols, clearance)), dtype=bool)
+
+
 def route_penalty(patrols: Sequence[Patrol], free: shapely.Geometry,
                   clearance: float = DEFAULT_CLEARANCE) -> float:
     """η: 0 when every route grown by ``clearance`` lies in free space, else C + area outside."""
-    if not math.isfinite(clearance) or clearance < 0:
-        raise InputError("clearance", "", "a distance >= 0 m", describe(clearance))
+    _check_clearance(clearance)
     if not patrols:
         return 0.0
-    routes = np.array([p.route for p in patrols], dtype=object)
-    grown = shapely.buffer(routes, clearance, quad_segs=4) if clearance > 0 else routes
+    grown = _grown_routes(patrols, clearance)
     shapely.prepare(free)  # in place; repeated containment tests against M get faster
     inside = shapely.covers(free, grown)
     if np.all(inside):

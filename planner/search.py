@@ -16,13 +16,13 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-import shapely
 from scipy.optimize import OptimizeResult, differential_evolution
 from scipy.stats import qmc
 
 from geometry.errors import InputError, describe
 from geometry.shapes import Patrol
 from objectives import PatrolObjective
+from objectives.metrics import routes_inside
 from objectives.objective import VARIABLES_PER_ROBOT
 
 __all__ = ["INITS", "SearchResult", "Progress", "feasible_population", "population_evaluator",
@@ -135,16 +135,6 @@ def _check_int(name: str, value: Any, minimum: int) -> int:
     return int(value)
 
 
-def _routes_fit(objective: PatrolObjective, shape: str, v: np.ndarray) -> np.ndarray:
-    """Whether each row (cx, cy, ω, s) of ``v`` gives a route that, grown by the
-    objective's clearance, lies in the free map (η's test for one robot)."""
-    routes = np.array([Patrol(shape, (cx, cy), w, e).route for cx, cy, w, e in v],
-                      dtype=object)
-    c = objective.clearance
-    grown = shapely.buffer(routes, c, quad_segs=4) if c > 0 else routes
-    return np.asarray(shapely.covers(objective.world.free, grown), dtype=bool)
-
-
 def feasible_population(objective: PatrolObjective, n: int, rng: np.random.Generator, *,
                         max_rounds: int = 200) -> np.ndarray:
     """A start population whose robots' routes lie in the map.
@@ -172,16 +162,19 @@ def feasible_population(objective: PatrolObjective, n: int, rng: np.random.Gener
     bounds = np.asarray(objective.bounds, dtype=float)
     lo, hi = bounds[:, 0], bounds[:, 1]
     pop = lo + qmc.LatinHypercube(d=objective.dimension, rng=rng).random(n) * (hi - lo)
-    shapely.prepare(objective.world.free)
+    def fits(shape: str, v: np.ndarray) -> np.ndarray:
+        return routes_inside([Patrol(shape, (cx, cy), w, e) for cx, cy, w, e in v],
+                             objective.world.free, objective.clearance)
+
     for r, shape in enumerate(objective.shapes):
         cols = slice(VARIABLES_PER_ROBOT * r, VARIABLES_PER_ROBOT * (r + 1))
-        bad = ~_routes_fit(objective, shape, pop[:, cols])
+        bad = ~fits(shape, pop[:, cols])
         for _ in range(max_rounds):
             if not bad.any():
                 break
             pop[bad, cols] = rng.uniform(lo[cols], hi[cols],
                                          size=(int(bad.sum()), VARIABLES_PER_ROBOT))
-            bad[bad] = ~_routes_fit(objective, shape, pop[bad, cols])
+            bad[bad] = ~fits(shape, pop[bad, cols])
     return pop
 
 

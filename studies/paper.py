@@ -33,7 +33,6 @@ import csv
 import functools
 import hashlib
 import io
-import json
 import math
 import os
 import tempfile
@@ -57,7 +56,7 @@ from planner.design import DEFAULT_WEIGHTS as PLAN_ROUTES_WEIGHTS
 
 from .execute import TaskProgress, run_tasks
 from .simulate import Emitter, SimOptions
-from .store import ResultStore, code_digest
+from .store import ResultStore, code_digest, map_fingerprint
 from .trials import draw_protocol_emitters, run_trial
 
 __all__ = [
@@ -197,11 +196,6 @@ def _check_weights(weights: Mapping[str, Sequence[float]]) -> dict[str, tuple[fl
     return {c: out[c] for c in DEFAULT_WEIGHTS}
 
 
-def _map_digest(world: Map) -> str:
-    text = json.dumps(world.to_dict(), sort_keys=True)
-    return hashlib.sha256(text.encode()).hexdigest()[:16]
-
-
 @dataclass(frozen=True)
 class PaperStudy:
     """What fixes a paper study's results: trials, seed, weights and budgets.
@@ -254,7 +248,7 @@ class PaperStudy:
             "budgets": self.budgets.as_dict(),
             "simulation": {"noise_sigma_db": sim.noise_sigma_db,
                            "sensitivity_dbm": sim.sensitivity_dbm, "laps": sim.laps},
-            "map": _map_digest(load_map(PAPER_MAP)),
+            "map": map_fingerprint(load_map(PAPER_MAP)),
         }
 
 

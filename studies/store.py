@@ -25,7 +25,7 @@ from typing import Any
 from geometry.atomic import atomic_write_text
 from geometry.errors import InputError, describe
 
-__all__ = ["ResultStore", "code_digest", "task_key"]
+__all__ = ["ResultStore", "code_digest", "map_fingerprint", "task_key"]
 
 #: The toolkit's packages whose code a study's results depend on.
 _PACKAGES = ("geometry", "objectives", "planner", "localize", "studies")
@@ -46,6 +46,15 @@ def code_digest() -> str:
             h.update(f.read_bytes())
             h.update(b"\0")
     return h.hexdigest()[:16]
+
+
+def map_fingerprint(world: Any) -> str:
+    """sha256 (hex) of a map's boundary and obstacle coordinates, for store headers (not
+    its file name or geo origin, which do not change results)."""
+    d = world.to_dict()
+    text = json.dumps({"boundary": d["boundary"], "obstacles": d["obstacles"]},
+                      separators=(",", ":"))
+    return hashlib.sha256(text.encode("ascii")).hexdigest()
 
 
 def task_key(key: Any) -> str:

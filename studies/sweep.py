@@ -35,10 +35,8 @@ same sweep.
 from __future__ import annotations
 
 import csv
-import hashlib
 import io
 import itertools
-import json
 import math
 import re
 import threading
@@ -59,7 +57,7 @@ from planner.design import DEFAULT_WEIGHTS, DesignOptions, design
 from planner.plan import dump_plan, package_version
 
 from .execute import TaskProgress, run_tasks
-from .store import ResultStore, code_digest
+from .store import ResultStore, code_digest, map_fingerprint
 from .trials import draw_protocol_emitters, run_trial
 
 __all__ = [
@@ -229,14 +227,6 @@ def _check_vectors(weights: Iterable[Sequence[float]]) -> tuple[Weights, ...]:
 
 
 # --------------------------------------------------------------------------- the study
-
-
-def map_fingerprint(world: Map) -> str:
-    """sha256 of the map's boundary and obstacle coordinates (not its file or geo origin)."""
-    d = world.to_dict()
-    text = json.dumps({"boundary": d["boundary"], "obstacles": d["obstacles"]},
-                      separators=(",", ":"))
-    return hashlib.sha256(text.encode("ascii")).hexdigest()
 
 
 @dataclass(frozen=True)
