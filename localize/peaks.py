@@ -16,9 +16,13 @@ Lines (:class:`BearingLine`) follow the paper's construction:
 
 The paper estimator (:func:`paper_lines`)
     The strongest reading of the group (the first one, in run then time order, on ties);
-    no line when that reading is the first or the last reading of its own run, counted
-    by position in the run with missing readings included (so a maximum next to a gap
-    at the end of an edge still counts as interior).  Over several laps the maximum is
+    no line when the first or the last reading of a run attains the maximum, counted by
+    position in the run with missing readings included (so a maximum next to a gap at the
+    end of an edge still counts as interior).  Ties matter: the robot reads again at a
+    vertex before it turns, and when the segmentation gives that repeated pose to the
+    edge (it can, at fine turn steps), the vertex reading is no longer the last by
+    position while the repeat, equal to it in a noise-free log, is; a receiver that
+    reports whole dBm gives plateaus that reach the end the same way.  Over several laps the maximum is
     taken over the union of the laps' readings, the natural extension of "the maximum of
     the edge".  The line passes through the logged pose of that reading (the run's apex
     for a turn) with direction: run heading + π/2 (omni edges), logged yaw + antenna offset
@@ -451,8 +455,8 @@ def paper_lines(log: Any, runs: Sequence[Any]) -> list[BearingLine]:
     Returns
     -------
     list of BearingLine
-        One line per group whose maximum is not the first or last reading of its run (see
-        the module notes), in order of first appearance of the group; weight 1.0.
+        One line per group whose maximum is not attained at the first or last reading of a
+        run (see the module notes), in order of first appearance of the group; weight 1.0.
         Omni turns give no line.
     """
     lines: list[BearingLine] = []
@@ -463,7 +467,8 @@ def paper_lines(log: Any, runs: Sequence[Any]) -> list[BearingLine]:
             continue
         idx = np.flatnonzero(g.valid)
         j = int(idx[np.argmax(g.rss[idx])])  # first on ties
-        if g.pos[j] == 0 or g.pos[j] == g.length[j] - 1:
+        top = idx[g.rss[idx] == g.rss[j]]
+        if np.any((g.pos[top] == 0) | (g.pos[top] == g.length[top] - 1)):
             continue
         k = int(g.run_id[j])
         if g.omni:

@@ -110,6 +110,10 @@ def _add_simulate(sub: Any) -> None:
     p.add_argument("--pose-noise", default="0", help="logged x, y noise std, m (default 0)")
     p.add_argument("--heading-noise", default="0", help="logged yaw noise std, rad (default 0)")
     p.add_argument("--laps", default="1", help="loops of each patrol (default 1)")
+    p.add_argument("--edge-step", default="0.1",
+                   help="spacing of readings along an edge, m (default 0.1)")
+    p.add_argument("--turn-step-deg", default="5",
+                   help="angle between readings while turning, degrees (default 5)")
     p.add_argument("--seed", default="0", help="random seed, integer >= 0 (default 0)")
     p.add_argument("--out", required=True, help="the log CSV to write")
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
@@ -142,6 +146,9 @@ def _run_simulate(a: argparse.Namespace) -> int:
         pose_noise_m=_number("--pose-noise", a.pose_noise, low=0.0),
         heading_noise_rad=_number("--heading-noise", a.heading_noise, low=0.0),
         laps=_integer("--laps", a.laps, minimum=1),
+        edge_step_m=_number("--edge-step", a.edge_step, low=0.0, strict=True),
+        turn_step_rad=math.radians(_number("--turn-step-deg", a.turn_step_deg, low=0.0,
+                                           strict=True)),
     )
     seed = _integer("--seed", a.seed, minimum=0)
     out = Path(a.out)

@@ -3,8 +3,8 @@ record what its receiver hears, in the log format real robots write.
 
 One call of :func:`simulate_log` drives each robot of a :class:`geometry.planfile.PlanFile`
 ``laps`` times around its patrol (clockwise from vertex 0, :func:`studies.traversal.traverse`:
-a reading every 0.1 m along each edge, ends included, and every 5° while turning in place at a
-vertex) and returns one row per (pose, antenna).  :func:`write_log` writes the rows as the
+by default a reading every 0.1 m along each edge, ends included, and every 5° while turning in
+place at a vertex; ``edge_step_m`` and ``turn_step_rad`` change the steps) and returns one row per (pose, antenna).  :func:`write_log` writes the rows as the
 DESIGN.md contract CSV ``robot,t,x,y,yaw,antenna,offset,rss_dbm``.
 
 Model of one reading (the true pose drives the physics; the log may carry a noisy pose)::
@@ -19,7 +19,7 @@ Timing
     distance driven over ``speed_mps`` plus the angle turned over ``turn_rate_rps``.  Where a
     pose repeats (the end of an edge is the start of the turn that follows, the end of a turn
     the start of the next edge, the end of a lap the start of the next) the robot reads again
-    after one edge-sample period, ``0.1 m / speed_mps`` (0.2 s by default), so ``t`` is
+    after one edge-sample period, ``edge_step_m / speed_mps`` (0.2 s by default), so ``t`` is
     strictly increasing per robot.
 
 Shadowing
@@ -176,6 +176,12 @@ class SimOptions:
         Driving speed along edges, m/s, > 0.
     turn_rate_rps
         Turn rate in place, rad/s, > 0.
+    edge_step_m
+        Spacing of readings along an edge, metres, > 0 (the protocol's 0.1 m by default).
+    turn_step_rad
+        Angle between readings while turning in place, radians, > 0 (the protocol's 5° by
+        default).  A real receiver's logging rate sets both; the paper estimator's turn
+        lines are only as fine as this step.
     """
 
     noise_sigma_db: float = 0.5
@@ -188,6 +194,8 @@ class SimOptions:
     laps: int = 1
     speed_mps: float = 0.5
     turn_rate_rps: float = math.radians(30.0)
+    edge_step_m: float = DEFAULT_EDGE_STEP
+    turn_step_rad: float = DEFAULT_TURN_STEP
 
     def __post_init__(self) -> None:
         o = "options"
@@ -201,6 +209,8 @@ class SimOptions:
             "heading_noise_rad": dict(low=0.0),
             "speed_mps": dict(low=0.0, strict=True),
             "turn_rate_rps": dict(low=0.0, strict=True),
+            "edge_step_m": dict(low=0.0, strict=True),
+            "turn_step_rad": dict(low=0.0, strict=True),
         }
         for name, kw in checks.items():
             object.__setattr__(self, name, _finite(o, name, getattr(self, name), **kw))
@@ -332,7 +342,7 @@ def emitter_off(times: np.ndarray, dropout: float, rng: np.random.Generator,
 def _timestamps(x: np.ndarray, y: np.ndarray, yaw: np.ndarray, options: SimOptions) -> np.ndarray:
     step = np.hypot(np.diff(x), np.diff(y)) / options.speed_mps
     step = step + np.abs(np.asarray(wrap_angle(np.diff(yaw)))) / options.turn_rate_rps
-    settle = DEFAULT_EDGE_STEP / options.speed_mps
+    settle = options.edge_step_m / options.speed_mps
     step = np.where(step <= 1e-12, settle, step)
     return np.concatenate([[0.0], np.cumsum(step)])
 
@@ -377,7 +387,7 @@ def simulate_log(plan: PlanFile, emitter: Emitter, options: SimOptions = SimOpti
 
     per_robot = []
     for rid, patrol, offsets in zip(plan.robot_ids, plan.patrols, plan.antenna_offsets):
-        poses = traverse(patrol, edge_step=DEFAULT_EDGE_STEP, turn_step=DEFAULT_TURN_STEP)
+        poses = traverse(patrol, edge_step=options.edge_step_m, turn_step=options.turn_step_rad)
         x = np.tile(poses.x, options.laps)
         y = np.tile(poses.y, options.laps)
         yaw = np.tile(poses.yaw, options.laps)

@@ -260,6 +260,29 @@ def test_paper_no_line_when_the_maximum_is_an_end_reading() -> None:
     assert paper_lines(dataclasses.replace(log, rss=np.full(rss.size, np.nan)), runs) == []
 
 
+def test_paper_no_line_when_an_end_reading_ties_the_maximum() -> None:
+    # The emitter's foot lies past the end B: the noise-free profile rises to B.  A repeat
+    # of the pose at B (the robot reads again before it turns) given to the edge makes B's
+    # own reading interior by position; its equal repeat is still the last reading.
+    log, runs = edge_log((0, 0), (10, 0), (11.0, 3.0))
+    assert paper_lines(log, runs) == []
+    rep = np.r_[np.arange(log.rss.size), log.rss.size - 1]
+    twin = RssLog("test", *(getattr(log, k)[rep] for k in
+                            ("robot", "t", "x", "y", "yaw", "antenna", "offset", "rss")))
+    twin = dataclasses.replace(twin, t=0.2 * np.arange(rep.size))
+    (run,) = runs
+    longer = dataclasses.replace(run, rows=np.arange(rep.size))
+    assert twin.rss[-1] == twin.rss[-2]
+    assert paper_lines(twin, [longer]) == []
+    # A plateau of whole-dBm readings that reaches the start gives no line either.
+    rss = np.full(log.rss.size, -20.0)
+    rss[:3] = -10.0
+    assert paper_lines(dataclasses.replace(log, rss=rss), runs) == []
+    rss[0] = -11.0  # the plateau no longer reaches the start: a line at its first reading
+    (line,) = paper_lines(dataclasses.replace(log, rss=rss), runs)
+    assert abs(along(line) - log.x[1]) <= 1e-12
+
+
 def test_paper_laps_use_the_union_of_readings() -> None:
     log, runs = edge_log((0, 0), (10, 0), (5.0, 3.0), laps=2)
     rss = np.full(log.rss.size, -20.0)

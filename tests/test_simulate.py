@@ -86,9 +86,11 @@ def noise_free_power(plan: PlanFile, log: dict, emitter: Emitter, *, truth: bool
                                          boresight=yaw + log["offset"], gain_dbi=gain))
 
 
-def lap_rows(n: int, edge: float, turn_deg: int) -> int:
-    """Poses of one loop: n edges of ceil(s/0.1)+1 samples and n turns of turn/5°+1."""
-    return n * (math.ceil(round(edge / 0.1, 9)) + 1) + n * (turn_deg // 5 + 1)
+def lap_rows(n: int, edge: float, turn_deg: int, *, edge_step: float = 0.1,
+             turn_step_deg: int = 5) -> int:
+    """Poses of one loop: n edges of ceil(s/step)+1 samples and n turns of turn/step+1."""
+    return (n * (math.ceil(round(edge / edge_step, 9)) + 1)
+            + n * (math.ceil(turn_deg / turn_step_deg) + 1))
 
 
 # --------------------------------------------------------------------------- layout
@@ -113,6 +115,17 @@ def test_columns_and_row_counts_omni(omni, laps, tmp_path) -> None:
     assert path.read_text(encoding="utf-8").splitlines()[0] == HEADER
     assert len(rows) == n
     assert all(len(r) == 8 for r in rows)
+
+
+@pytest.mark.parametrize("edge_step,turn_step_deg", [(0.25, 1), (0.05, 7)])
+def test_row_counts_follow_the_reading_steps(directional, edge_step, turn_step_deg) -> None:
+    opts = SimOptions(edge_step_m=edge_step, turn_step_rad=math.radians(turn_step_deg))
+    log = simulate_log(directional, EMITTER, opts, rng=0)
+    for rid, (sides, edge, turn) in zip(directional.robot_ids, [(3, 8.0, 120), (4, 6.0, 90)]):
+        want = 2 * lap_rows(sides, edge, turn, edge_step=edge_step, turn_step_deg=turn_step_deg)
+        assert int((log["robot"] == rid).sum()) == want
+    t = log["t"][log["robot"] == directional.robot_ids[0]][0::2]
+    assert np.all(np.diff(t) > 0)
 
 
 def test_row_counts_directional(directional) -> None:
@@ -321,6 +334,9 @@ def test_dropout_in_log(twins) -> None:
     (dict(laps=1.5), "laps"),
     (dict(shadowing_corr_m=0.0), "shadowing_corr_m"),
     (dict(speed_mps=0.0), "speed_mps"),
+    (dict(edge_step_m=0.0), "edge_step_m"),
+    (dict(turn_step_rad=-0.1), "turn_step_rad"),
+    (dict(turn_step_rad=float("inf")), "turn_step_rad"),
     (dict(sensitivity_dbm=float("nan")), "sensitivity_dbm"),
 ])
 def test_bad_options(kwargs, field) -> None:
@@ -351,13 +367,14 @@ def test_cli_end_to_end(omni, tmp_path) -> None:
     r = _cli("simulate", "--plan", omni.source, "--emitter", "9,11", "--pt", "23",
              "--freq", "2.4e9", "--sigma", "0.7", "--sensitivity", "-40", "--shadowing", "2",
              "--shadowing-corr", "3", "--dropout", "0.1", "--pose-noise", "0.05",
-             "--heading-noise", "0.01", "--laps", "2", "--seed", "17", "--out", str(out),
-             cwd=tmp_path)
+             "--heading-noise", "0.01", "--laps", "2", "--edge-step", "0.2",
+             "--turn-step-deg", "2.5", "--seed", "17", "--out", str(out), cwd=tmp_path)
     assert r.returncode == 0, r.stderr
     assert r.stderr == ""
     want = SimOptions(noise_sigma_db=0.7, sensitivity_dbm=-40.0, shadowing_db=2.0,
                       shadowing_corr_m=3.0, dropout=0.1, pose_noise_m=0.05,
-                      heading_noise_rad=0.01, laps=2)
+                      heading_noise_rad=0.01, laps=2, edge_step_m=0.2,
+                      turn_step_rad=math.radians(2.5))
     ref = write_log(simulate_log(omni, Emitter(9.0, 11.0, 23.0, 2.4e9), want, rng=17),
                     tmp_path / "ref.csv")
     assert out.read_bytes() == ref.read_bytes()
@@ -395,6 +412,9 @@ def test_cli_bad_input_subprocess(omni, tmp_path, args, needle) -> None:
     (["--pose-noise", "-1"], "--pose-noise"),
     (["--heading-noise", "x"], "--heading-noise"),
     (["--sensitivity", "loud"], "--sensitivity"),
+    (["--edge-step", "0"], "--edge-step"),
+    (["--turn-step-deg", "-5"], "--turn-step-deg"),
+    (["--turn-step-deg", "inf"], "--turn-step-deg"),
     (["--bogus", "1"], "arguments"),
     (["--plan", "EMPTY"], "empty.yaml"),
 ])
