@@ -373,34 +373,48 @@ def pair_regions(obs: Observations, i: np.ndarray, j: np.ndarray, theta_min: flo
     ndarray
         (len(i),) shapely geometries, empty where the pair is never independent.
     """
-    i = np.asarray(i, dtype=int)
-    j = np.asarray(j, dtype=int)
+    return _pair_regions(obs.polygons, obs.is_turn, obs.direction, obs.apex,
+                         obs.sweep[:, None, :], np.asarray(i, dtype=int),
+                         np.asarray(j, dtype=int), theta_min, range_m)
+
+
+def _pair_regions(polygons: np.ndarray, is_turn: np.ndarray, direction: np.ndarray,
+                  apex: np.ndarray, sweeps: np.ndarray, i: np.ndarray, j: np.ndarray,
+                  theta_min: float, range_m: float) -> np.ndarray:
+    """:func:`pair_regions` on sources that may each hold several observations.
+
+    A source is one observation, or the union of several that give the same line (see
+    :func:`_sources`): fixed ones with one direction, or turns at one apex.  ``sweeps`` is
+    (m, A, 2): the bearing intervals (start, width) of a turn source's members, NaN
+    padded; the wedge and disc cuts are skipped only when no pair of members needs them.
+    """
     out = np.full(len(i), _EMPTY, dtype=object)
     if len(i) == 0:
         return out
-    turn_i = obs.is_turn[i]
-    turn_j = obs.is_turn[j]
+    turn_i = is_turn[i]
+    turn_j = is_turn[j]
 
     ff = ~turn_i & ~turn_j
     # Regular shapes at round rotations meet θmin exactly (a 30° triangle boresight
     # against a 45° square one); the tolerance decides such ties the same way whatever the
     # last bit of the directions computed from translated coordinates.
-    ff[ff] = (angular_distance(obs.direction[i[ff]], obs.direction[j[ff]])
+    ff[ff] = (angular_distance(direction[i[ff]], direction[j[ff]])
               >= theta_min - ANGLE_TIE_RAD)
     if ff.any():
-        out[ff] = _intersection(obs.polygons[i[ff]], obs.polygons[j[ff]])
+        out[ff] = _intersection(polygons[i[ff]], polygons[j[ff]])
 
     tf = turn_i ^ turn_j
     if tf.any():
         t_idx = np.where(turn_i[tf], i[tf], j[tf])
         f_idx = np.where(turn_i[tf], j[tf], i[tf])
-        region = _intersection(obs.polygons[t_idx], obs.polygons[f_idx])
-        # The wedge only matters where the sector holds bearings within θmin of φ (mod π).
-        cut = _interval_distance(obs.sweep[t_idx, 0], obs.sweep[t_idx, 1],
-                                 obs.direction[f_idx]) < theta_min - ANGLE_TIE_RAD
-        cut &= ~shapely.is_empty(region)
+        region = _intersection(polygons[t_idx], polygons[f_idx])
+        # The wedge only matters where a sector holds bearings within θmin of φ (mod π).
+        sw = sweeps[t_idx]
+        gap = _interval_distance(sw[..., 0], sw[..., 1], direction[f_idx][:, None])
+        cut = np.nanmin(np.where(np.isnan(sw[..., 1]), np.inf, gap), axis=1)
+        cut = (cut < theta_min - ANGLE_TIE_RAD) & ~shapely.is_empty(region)
         if cut.any():
-            w1, w2 = _wedge_pair(obs.apex[t_idx[cut]], obs.direction[f_idx[cut]], theta_min,
+            w1, w2 = _wedge_pair(apex[t_idx[cut]], direction[f_idx[cut]], theta_min,
                                  1.05 * range_m)
             part = region[cut]
             for wedge in (w1, w2):
@@ -411,36 +425,92 @@ def pair_regions(obs: Observations, i: np.ndarray, j: np.ndarray, theta_min: flo
 
     tt = turn_i & turn_j
     if tt.any():
-        v1 = obs.apex[i[tt]]
-        v2 = obs.apex[j[tt]]
+        v1 = apex[i[tt]]
+        v2 = apex[j[tt]]
         distinct = np.hypot(*(v2 - v1).T) > 1e-9
         sel = np.flatnonzero(tt)[distinct]
         if len(sel):
-            region = _intersection(obs.polygons[i[sel]], obs.polygons[j[sel]])
+            region = _intersection(polygons[i[sel]], polygons[j[sel]])
             # The angle between the two lines is bearing_i - bearing_j; it needs the disc test
             # only where that difference can come within θmin of 0 modulo π.
-            si, sj = obs.sweep[i[sel]], obs.sweep[j[sel]]
-            cut = _interval_distance(si[:, 0] - sj[:, 0] - sj[:, 1], si[:, 1] + sj[:, 1],
-                                     0.0) < theta_min - ANGLE_TIE_RAD
+            si = sweeps[i[sel]][:, :, None, :]
+            sj = sweeps[j[sel]][:, None, :, :]
+            gap = _interval_distance(si[..., 0] - sj[..., 0] - sj[..., 1],
+                                     si[..., 1] + sj[..., 1], 0.0)
+            gap = np.where(np.isnan(si[..., 1] + sj[..., 1]), np.inf, gap)
+            cut = gap.reshape(len(sel), -1).min(axis=1) < theta_min - ANGLE_TIE_RAD
             if cut.any():
-                region[cut] = _apply_angle_test(region[cut], obs.apex[i[sel[cut]]],
-                                                obs.apex[j[sel[cut]]], theta_min)
+                region[cut] = _apply_angle_test(region[cut], apex[i[sel[cut]]],
+                                                apex[j[sel[cut]]], theta_min)
             out[sel] = region
     return out
 
 
-def _candidate_pairs(obs: Observations) -> tuple[np.ndarray, np.ndarray]:
-    """Index pairs i < j whose polygons overlap (a cheap prefilter through an STR-tree)."""
-    tree = shapely.STRtree(obs.polygons)
-    i, j = tree.query(obs.polygons, predicate="intersects")
-    keep = i < j
-    return i[keep], j[keep]
+@dataclass(frozen=True)
+class _Sources:
+    """Observations merged by the line they give; fields as in :class:`Observations`,
+    with ``sweeps`` (m, A, 2) holding each turn source's member intervals."""
+
+    polygons: np.ndarray
+    is_turn: np.ndarray
+    direction: np.ndarray
+    apex: np.ndarray
+    sweeps: np.ndarray
+    robot: np.ndarray
+
+
+def _sources(obs: Observations) -> _Sources:
+    """Merge each robot's observations that give the same line.
+
+    A pair's region depends on its two observations only through their polygons and
+    lines: fixed lines by their direction, turn lines by their apex.  So the observations
+    of one robot with one fixed direction (parallel edges of a shape, or two antennas whose
+    boresights coincide modulo π) can be merged into their union, and so can the antennas
+    of one turn: the pair regions of the merged sources are the unions of their members'
+    pair regions, and there are several times fewer of them.  Directions within
+    :data:`ANGLE_TIE_RAD` count as one.
+    """
+    keys: list[tuple] = []
+    for k in range(len(obs)):
+        r = int(obs.robot[k])
+        if obs.is_turn[k]:
+            keys.append((r, "turn", int(obs.element[k])))
+            continue
+        phi = float(obs.direction[k])
+        for key in keys:
+            if (key[0] == r and key[1] == "edge"
+                    and angular_distance(key[2], phi) <= ANGLE_TIE_RAD):
+                keys.append(key)
+                break
+        else:
+            keys.append((r, "edge", phi))
+    order: dict[tuple, list[int]] = {}
+    for k, key in enumerate(keys):
+        order.setdefault(key, []).append(k)
+    members = list(order.values())
+    width = max((len(m) for m in members), default=1)
+    sweeps = np.full((len(members), width, 2), np.nan)
+    polygons = np.empty(len(members), dtype=object)
+    for g, m in enumerate(members):
+        sweeps[g, :len(m)] = obs.sweep[m]
+        polygons[g] = (obs.polygons[m[0]] if len(m) == 1
+                       else shapely.union_all(obs.polygons[m], grid_size=_GRID))
+    first = np.array([m[0] for m in members], dtype=int)
+    return _Sources(polygons, obs.is_turn[first], obs.direction[first], obs.apex[first],
+                    sweeps, obs.robot[first])
 
 
 def _regions(obs: Observations, theta_min: float, range_m: float
              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    i, j = _candidate_pairs(obs)
-    return i, j, pair_regions(obs, i, j, theta_min, range_m)
+    """Robots of both sides and region of every overlapping pair of sources."""
+    src = _sources(obs)
+    tree = shapely.STRtree(src.polygons)
+    i, j = tree.query(src.polygons, predicate="intersects")
+    keep = i < j
+    i, j = i[keep], j[keep]
+    regions = _pair_regions(src.polygons, src.is_turn, src.direction, src.apex, src.sweeps,
+                            i, j, theta_min, range_m)
+    return src.robot[i], src.robot[j], regions
 
 
 def _union(geoms: np.ndarray) -> shapely.Geometry:
@@ -464,9 +534,9 @@ def triangulable_region(obs: Observations, sensing: Sensing) -> shapely.Geometry
 
 def coverage_from_observations(obs: Observations, n_robots: int, sensing: Sensing) -> Coverage:
     """E_r for every robot and T, from observations already built."""
-    i, j, regions = _regions(obs, sensing.theta_min, sensing.range_m)
-    same = obs.robot[i] == obs.robot[j]
-    explicit = tuple(_union(regions[same & (obs.robot[i] == r)]) for r in range(n_robots))
+    ri, rj, regions = _regions(obs, sensing.theta_min, sensing.range_m)
+    same = ri == rj
+    explicit = tuple(_union(regions[same & (ri == r)]) for r in range(n_robots))
     cross = _union(regions[~same])
     joint = _union(np.array([*explicit, cross], dtype=object))
     return Coverage(explicit, joint, obs)

@@ -1,6 +1,6 @@
 """A fast, exact population evaluator for :class:`~objectives.objective.PatrolObjective` (omni).
 
-The reference evaluator builds E_r and T from pairwise GEOS overlays, about 10 ms per
+The reference evaluator builds E_r and T from pairwise GEOS overlays, about 7 ms per
 candidate.  This module computes the same areas exactly with Green's theorem, in numpy,
 for a whole population at once:
 

@@ -30,7 +30,7 @@ def default_maxiter(sensing: Sensing) -> int:
 
     Omni candidates are scored by the fast exact evaluator (~0.15-0.3 ms each), so 2000
     generations of 64 fit; directional ones still go through the GEOS reference
-    (~240 ms each), so only a handful of generations do.
+    (~150 ms each), so only a handful of generations do.
     """
     return 2000 if sensing.antenna == "omni" else 3
 

@@ -150,6 +150,24 @@ def test_degenerate_swarms_have_sane_regions():
     assert coverage([], OMNI).joint.is_empty
 
 
+@pytest.mark.parametrize("name", sorted(SWARMS))
+def test_merged_sources_equal_the_union_of_all_observation_pairs(name):
+    # coverage() merges each robot's observations that give the same line before pairing;
+    # the definition pairs every two observations.  Both must give the same regions.
+    patrols, sensing = SWARMS[name]
+    obs = observations(patrols, sensing)
+    i, j = np.triu_indices(len(obs), k=1)
+    regions = pair_regions(obs, i, j, sensing.theta_min, sensing.range_m)
+    same = obs.robot[i] == obs.robot[j]
+    cov = coverage(patrols, sensing)
+    want = [shapely.union_all(regions[same & (obs.robot[i] == r)], grid_size=1e-9)
+            for r in range(len(patrols))]
+    want.append(shapely.union_all(regions, grid_size=1e-9))
+    for got, ref in zip((*cov.explicit, cov.joint), want):
+        tol = 1e-7 * max(ref.area, 1e-6)
+        assert shapely.symmetric_difference(got, ref).area <= tol
+
+
 def test_cooperation_adds_area_beyond_own_regions():
     patrols, sensing = SWARMS["paper-omni"]
     cov = coverage(patrols, sensing)
