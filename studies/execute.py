@@ -10,7 +10,8 @@ Where the tasks run:
 - ``workers=1`` and no scheduler: in this process, one after another;
 - ``workers=K``: a pool of K local processes (spawned, so no solver state is shared by
   fork).  A worker process that dies takes the pool down with it; the pool is rebuilt
-  and the unfinished tasks run again, up to ``max_restarts`` times;
+  and the unfinished tasks run again, up to ``max_restarts`` times.  An interrupt (or any
+  other error) terminates the workers at once instead of waiting for the tasks in flight;
 - ``scheduler="tcp://host:port"``: an existing Dask distributed cluster.  Its scheduler
   reruns a task whose worker died on another worker.
 
@@ -160,8 +161,28 @@ def _run_pool(fn: Callable[[Any], Any], pending: Sequence[Any], store: ResultSto
             if restarts > max_restarts:
                 raise RuntimeError(f"the local process pool broke {restarts} times; "
                                    "a task may be crashing its worker") from None
+        except BaseException:
+            # Ctrl-C, or an error in a task or in record: stop now rather than wait for
+            # the tasks in flight (a plan task runs for up to a minute).  What finished is
+            # stored, so running the study again resumes from there.
+            _stop_workers(pool)
+            raise
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
+
+
+def _stop_workers(pool: cf.ProcessPoolExecutor) -> None:
+    """Terminate a pool's worker processes (``ProcessPoolExecutor.terminate_workers`` from
+    Python 3.14 on; the process table before it)."""
+    terminate = getattr(pool, "terminate_workers", None)
+    if terminate is not None:
+        terminate()
+        return
+    for process in list((getattr(pool, "_processes", None) or {}).values()):
+        if process.is_alive():
+            process.terminate()
+    for process in list((getattr(pool, "_processes", None) or {}).values()):
+        process.join(timeout=5.0)
 
 
 def _run_dask(fn: Callable[[Any], Any], pending: Sequence[Any], scheduler: Any,

@@ -22,3 +22,12 @@ def die_once(marker_dir, key):
         marker.write_text("x")
         os._exit(1)
     return square_noise(key)
+
+
+def slow_marked(marker_dir, key):
+    """Write a marker naming this worker's pid, then sleep far longer than any test waits."""
+    import time  # noqa: PLC0415
+
+    (Path(marker_dir) / f"started-{os.getpid()}").write_text(str(key))
+    time.sleep(120.0)
+    return square_noise(key)

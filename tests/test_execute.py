@@ -3,6 +3,12 @@
 from __future__ import annotations
 
 import functools
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
 
 import pytest
 
@@ -68,3 +74,53 @@ def test_dask_local_cluster_survives_a_dead_worker(tmp_path):
     reference = ResultStore(tmp_path / "g.jsonl", HEADER)
     run_tasks(square_noise, KEYS, reference)
     assert _values(store) == _values(reference)
+
+
+_INTERRUPT_SCRIPT = """
+import functools, sys
+sys.path.insert(0, {tests!r})
+from studies.execute import run_tasks
+from studies.store import ResultStore
+from _study_tasks import slow_marked
+store = ResultStore({out!r}, {{"kind": "interrupt-test"}})
+try:
+    run_tasks(functools.partial(slow_marked, {marks!r}), [["k", n] for n in range(4)], store,
+              workers=2)
+except KeyboardInterrupt:
+    print("interrupted", flush=True)
+    sys.exit(130)
+"""
+
+
+def test_interrupt_stops_the_pool_without_waiting_for_running_tasks(tmp_path):
+    # SIGINT to the parent alone (as `kill -INT` sends it; a terminal's Ctrl-C also reaches
+    # the workers): before the fix the pool waited for both 120 s tasks.
+    marks = tmp_path / "marks"
+    marks.mkdir()
+    script = _INTERRUPT_SCRIPT.format(tests=str(Path(__file__).parent),
+                                      out=str(tmp_path / "s.jsonl"), marks=str(marks))
+    proc = subprocess.Popen([sys.executable, "-c", script], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
+    try:
+        deadline = time.monotonic() + 60.0
+        while len(list(marks.glob("started-*"))) < 2:
+            assert proc.poll() is None and time.monotonic() < deadline, proc.stderr.read()
+            time.sleep(0.1)
+        pids = [int(p.name.split("-")[1]) for p in marks.glob("started-*")]
+        t0 = time.monotonic()
+        os.kill(proc.pid, signal.SIGINT)
+        out, _ = proc.communicate(timeout=30.0)
+        assert time.monotonic() - t0 < 15.0
+        assert proc.returncode == 130 and "interrupted" in out
+        for pid in pids:  # the workers are gone too
+            try:
+                os.kill(pid, 0)
+            except ProcessLookupError:
+                continue
+            # A zombie that is not ours to reap is gone in every sense that matters here.
+            with open(f"/proc/{pid}/stat", encoding="ascii") as fh:
+                assert fh.read().split()[2] == "Z"
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
