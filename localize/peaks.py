@@ -189,6 +189,7 @@ from typing import Any
 import numpy as np
 from scipy.optimize import least_squares
 
+from geometry.errors import InputError, describe
 from geometry.observations import angular_spread
 from geometry.sensing import DEFAULT_DIRECTIONAL_GAIN_DBI
 
@@ -197,6 +198,7 @@ __all__ = [
     "WEAK_SIGMA_RAD",
     "BearingLine",
     "PeakFit",
+    "PeakOptions",
     "PRIOR_DOF",
     "paper_lines",
     "robust_lines",
@@ -390,7 +392,7 @@ class _Group:
                 dof += int(m.sum()) - 1
         return math.sqrt(ss / dof) if dof > 0 else 0.0
 
-    def floor(self, st: "_Settings") -> float:
+    def floor(self, st: "PeakOptions") -> float:
         """The group's line floor: ``hypot(sigma_floor_m, pose jitter)``."""
         return math.hypot(st.sigma_floor_m, self.pose_jitter())
 
@@ -550,19 +552,74 @@ def _cov(jac: np.ndarray, sigma2: float) -> np.ndarray | None:
     return sigma2 * np.linalg.inv(jtj)
 
 
-@dataclass
-class _Settings:
-    noise_db: float
-    gain: float  # linear
-    z_min: float
-    sigma_floor_m: float
-    turn_range_m: float
-    min_readings: int
-    lobe_window: float
-    loss: str
-    min_lr: float
-    sidelobe_check: bool
-    sidelobe_margin_db: float
+@dataclass(frozen=True)
+class PeakOptions:
+    """Knobs of the robust peak fits (:func:`fit_peaks`, :func:`robust_lines`).
+
+    Attributes
+    ----------
+    noise_db
+        Nominal receiver noise standard deviation, dB, > 0: the loss scale (3σ) and the
+        prior of the residual variance.
+    gain_dbi
+        Peak gain of the directional antennas, dBi, > 0 (the sinc² lobe width ``1/G``).
+    z_min
+        Required distance of the fitted peak from both ends of the run, in standard
+        errors (0: strictly inside; 1.645: a one-sided 5 % test against a peak at or
+        beyond an end).
+    sigma_floor_m
+        Added in quadrature to every line's perpendicular standard deviation, metres
+        (model errors the fit does not see), together with the pose jitter of the
+        group's runs (see the module notes).
+    turn_range_m
+        Nominal emitter distance used for the weight of turn lines, metres.
+    min_readings
+        Fewest valid readings for an omni edge fit (directional edges need 4 readings in
+        the main lobe, turns 2, else the censored fallback).
+    lobe_window
+        Main-lobe half-width used by the directional fits, as ``|G·θ|``, in (0, 1) (1 is
+        the null).
+    loss
+        ``scipy.optimize.least_squares`` loss (``"soft_l1"``, ``"huber"``, ``"linear"``, …).
+    min_lr
+        Smallest likelihood-ratio statistic of the peak model against a straight profile
+        (edges; 0 disables the test).
+    sidelobe_check, sidelobe_margin_db
+        Reject a directional fit when a reading outside its main lobe exceeds the sinc²
+        sidelobe envelope by more than the margin (dB).  Assumes the DESIGN.md pattern;
+        switch it off for an antenna with strong back lobes.
+
+    Raises
+    ------
+    InputError
+        A value outside the range given above.
+    """
+
+    noise_db: float = 0.5
+    gain_dbi: float = DEFAULT_DIRECTIONAL_GAIN_DBI
+    z_min: float = 0.0
+    sigma_floor_m: float = 0.01
+    turn_range_m: float = 10.0
+    min_readings: int = 8
+    lobe_window: float = 0.85
+    loss: str = "soft_l1"
+    min_lr: float = 6.0
+    sidelobe_check: bool = True
+    sidelobe_margin_db: float = 3.0
+
+    def __post_init__(self) -> None:
+        for name in ("noise_db", "gain_dbi"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise InputError("options", name, "a finite number > 0", describe(value))
+        if not (isinstance(self.lobe_window, (int, float)) and 0.0 < self.lobe_window < 1.0):
+            raise InputError("options", "lobe_window", "a number in (0, 1)",
+                             describe(self.lobe_window))
+
+    @property
+    def gain(self) -> float:
+        """The directional peak gain, linear."""
+        return 10.0 ** (float(self.gain_dbi) / 10.0)
 
 
 def _reject(g: _Group, reason: str, **kw: Any) -> PeakFit:
@@ -633,7 +690,7 @@ def _or_censored(fit: PeakFit, g: _Group, coord: np.ndarray, build: Any,
     return alt if alt.line is not None else fit
 
 
-def _accept(g: _Group, st: _Settings, res: Any, build: Any, *, n: int, n_fit: int,
+def _accept(g: _Group, st: PeakOptions, res: Any, build: Any, *, n: int, n_fit: int,
             lo: float, hi: float, straight: tuple[np.ndarray, np.ndarray] | None = None
             ) -> PeakFit:
     """Standard error of the peak (parameter 1), the interior and flatness tests, and
@@ -676,7 +733,7 @@ def _accept(g: _Group, st: _Settings, res: Any, build: Any, *, n: int, n_fit: in
                    floor_m=g.floor(st), **common)
 
 
-def _edge_builder(g: _Group, st: _Settings, o: np.ndarray, u: np.ndarray, direction: float,
+def _edge_builder(g: _Group, st: PeakOptions, o: np.ndarray, u: np.ndarray, direction: float,
                   sin_psi: float) -> Any:
     floor = g.floor(st)
 
@@ -699,7 +756,7 @@ def _edge_frame(g: _Group) -> tuple[float, np.ndarray, np.ndarray, np.ndarray, n
     return h, u, o, xy, (xy - o) @ u
 
 
-def _fit_omni_edge(g: _Group, st: _Settings) -> PeakFit:
+def _fit_omni_edge(g: _Group, st: PeakOptions) -> PeakFit:
     h, u, o, xy, s_all = _edge_frame(g)
     build = _edge_builder(g, st, o, u, h + math.pi / 2.0, 1.0)
     lo, hi = float(s_all.min()), float(s_all.max())
@@ -736,7 +793,7 @@ class _TooFew(Exception):
 
 
 def _fit_windowed(fun_full: Any, jac_full: Any, x0: np.ndarray, window: Any, min_fit: int,
-                  st: _Settings, bounds: tuple[Any, Any]) -> tuple[Any, np.ndarray]:
+                  st: PeakOptions, bounds: tuple[Any, Any]) -> tuple[Any, np.ndarray]:
     """Fit on the main-lobe window, re-selecting the window until it is stable.
 
     Raises _TooFew when the window holds fewer than ``min_fit`` readings and ValueError
@@ -789,7 +846,7 @@ def _lobe_readings(s: np.ndarray, y: np.ndarray, i_peak: int, spacing: float,
     return keep
 
 
-def _sidelobe_excess(y: np.ndarray, level: np.ndarray, x: np.ndarray, st: _Settings
+def _sidelobe_excess(y: np.ndarray, level: np.ndarray, x: np.ndarray, st: PeakOptions
                      ) -> str | None:
     """Why the fitted lobe cannot be the main lobe, or None.
 
@@ -812,7 +869,7 @@ def _sidelobe_excess(y: np.ndarray, level: np.ndarray, x: np.ndarray, st: _Setti
     return None
 
 
-def _fit_dir_edge(g: _Group, st: _Settings) -> PeakFit:
+def _fit_dir_edge(g: _Group, st: PeakOptions) -> PeakFit:
     h, u, o, xy, s_all = _edge_frame(g)
     psi = g.offset()
     sin_psi = abs(math.sin(psi))
@@ -896,7 +953,7 @@ def _fit_dir_edge(g: _Group, st: _Settings) -> PeakFit:
                    straight=(s_valid[lobe], y_all[lobe]))
 
 
-def _fit_turn(g: _Group, st: _Settings) -> PeakFit:
+def _fit_turn(g: _Group, st: PeakOptions) -> PeakFit:
     beta = g.yaw + g.offset_rows
     # Unwrap each run in time order, then bring each run next to the first one.
     ref = None
@@ -961,36 +1018,13 @@ def _fit_turn(g: _Group, st: _Settings) -> PeakFit:
 # --------------------------------------------------------------------------- robust
 
 
-def fit_peaks(
-    log: Any,
-    runs: Sequence[Any],
-    *,
-    noise_db: float = 0.5,
-    gain_dbi: float = DEFAULT_DIRECTIONAL_GAIN_DBI,
-    z_min: float = 0.0,
-    sigma_floor_m: float = 0.01,
-    turn_range_m: float = 10.0,
-    min_readings: int = 8,
-    lobe_window: float = 0.85,
-    loss: str = "soft_l1",
-    min_lr: float = 6.0,
-    sidelobe_check: bool = True,
-    sidelobe_margin_db: float = 3.0,
-) -> list[PeakFit]:
+def fit_peaks(log: Any, runs: Sequence[Any], options: PeakOptions = PeakOptions()
+              ) -> list[PeakFit]:
     """Robust peak fits of every group, accepted or not (diagnostics of
     :func:`robust_lines`, same parameters)."""
-    if not (noise_db > 0 and math.isfinite(noise_db)):
-        raise ValueError(f"noise_db must be a finite number > 0, got {noise_db!r}")
-    if not (gain_dbi > 0 and math.isfinite(gain_dbi)):
-        raise ValueError(f"gain_dbi must be a finite number > 0, got {gain_dbi!r}")
-    if not (0.0 < lobe_window < 1.0):
-        raise ValueError(f"lobe_window must be in (0, 1), got {lobe_window!r}")
-    st = _Settings(noise_db=float(noise_db), gain=10.0 ** (float(gain_dbi) / 10.0),
-                   z_min=float(z_min), sigma_floor_m=float(sigma_floor_m),
-                   turn_range_m=float(turn_range_m), min_readings=int(min_readings),
-                   lobe_window=float(lobe_window), loss=str(loss), min_lr=float(min_lr),
-                   sidelobe_check=bool(sidelobe_check),
-                   sidelobe_margin_db=float(sidelobe_margin_db))
+    if not isinstance(options, PeakOptions):
+        raise InputError("options", "", "a PeakOptions", describe(options))
+    st = options
     fits: list[PeakFit] = []
     for g in _groups(log, runs):
         if g.omni:
@@ -1004,59 +1038,16 @@ def fit_peaks(
     return fits
 
 
-def robust_lines(
-    log: Any,
-    runs: Sequence[Any],
-    *,
-    noise_db: float = 0.5,
-    gain_dbi: float = DEFAULT_DIRECTIONAL_GAIN_DBI,
-    z_min: float = 0.0,
-    sigma_floor_m: float = 0.01,
-    turn_range_m: float = 10.0,
-    min_readings: int = 8,
-    lobe_window: float = 0.85,
-    loss: str = "soft_l1",
-    min_lr: float = 6.0,
-    sidelobe_check: bool = True,
-    sidelobe_margin_db: float = 3.0,
-    weak: bool | str = False,
-    ranges: bool = False,
-) -> list[BearingLine]:
+def robust_lines(log: Any, runs: Sequence[Any], options: PeakOptions = PeakOptions(), *,
+                 weak: bool | str = False, ranges: bool = False) -> list[BearingLine]:
     """Bearing lines from model-fitted RSS peaks, one per group (laps merged).
 
     Parameters
     ----------
     log, runs
         As for :func:`paper_lines`.
-    noise_db
-        Nominal receiver noise standard deviation, dB: the loss scale (3σ) and the prior
-        of the residual variance.
-    gain_dbi
-        Peak gain of the directional antennas, dBi (the sinc² lobe width ``1/G``).
-    z_min
-        Required distance of the fitted peak from both ends of the run, in standard
-        errors (0: strictly inside; 1.645: a one-sided 5 % test against a peak at or
-        beyond an end).
-    sigma_floor_m
-        Added in quadrature to every line's perpendicular standard deviation, metres
-        (model errors the fit does not see), together with the pose jitter of the
-        group's runs (see the module notes).
-    turn_range_m
-        Nominal emitter distance used for the weight of turn lines, metres.
-    min_readings
-        Fewest valid readings for an omni edge fit (directional edges need 4 readings in
-        the main lobe, turns 2, else the censored fallback).
-    lobe_window
-        Main-lobe half-width used by the directional fits, as ``|G·θ|`` (< 1, the null).
-    loss
-        ``scipy.optimize.least_squares`` loss (``"soft_l1"``, ``"huber"``, ``"linear"``, …).
-    min_lr
-        Smallest likelihood-ratio statistic of the peak model against a straight profile
-        (edges; 0 disables the test).
-    sidelobe_check, sidelobe_margin_db
-        Reject a directional fit when a reading outside its main lobe exceeds the sinc²
-        sidelobe envelope by more than the margin (dB).  Assumes the DESIGN.md pattern;
-        switch it off for an antenna with strong back lobes.
+    options
+        The fits' knobs (:class:`PeakOptions`).
     weak
         ``True``: when the fitted lines do not hold two directions 15° apart, also return
         a **weak line** for each group the fit rejected but the paper's rule would use
@@ -1072,21 +1063,17 @@ def robust_lines(
         for the models, the rejection rules and the weights.
     """
     if weak not in (True, False, "always"):
-        raise ValueError(f"weak must be True, False or 'always', got {weak!r}")
-    fits = fit_peaks(log, runs, noise_db=noise_db, gain_dbi=gain_dbi, z_min=z_min,
-                     sigma_floor_m=sigma_floor_m, turn_range_m=turn_range_m,
-                     min_readings=min_readings, lobe_window=lobe_window, loss=loss,
-                     min_lr=min_lr, sidelobe_check=sidelobe_check,
-                     sidelobe_margin_db=sidelobe_margin_db)
+        raise InputError("weak", "", "True, False or 'always'", describe(weak))
+    fits = fit_peaks(log, runs, options)
     lines = [f.line for f in fits if f.line is not None]
     if weak and (weak == "always" or not _spread(lines)):
         have = {(f.robot, f.group, f.kind, f.antenna) for f in fits if f.line is not None}
         for ln in paper_lines(log, runs):
             if (ln.robot, ln.group, ln.kind, ln.antenna) in have:
                 continue
-            lines.append(_weaken(ln, sigma_floor_m))
+            lines.append(_weaken(ln, options.sigma_floor_m))
     if ranges:
-        levels = _OmniLevels(log, noise_db)
+        levels = _OmniLevels(log, options.noise_db)
         lines.extend(r for f in fits if (r := _range_line(f, levels)) is not None)
     return lines
 

@@ -28,7 +28,7 @@ from geometry.errors import InputError, describe
 from geometry.sensing import DEFAULT_DIRECTIONAL_GAIN_DBI
 
 from .logs import RssLog
-from .peaks import BearingLine, paper_lines, robust_lines
+from .peaks import BearingLine, PeakOptions, paper_lines, robust_lines
 from .segments import Run, segment_log
 from .solve import Estimate, RobustSolver, paper_estimate
 
@@ -112,7 +112,7 @@ def localize(log: RssLog, *, world: Any = None, plan: Any = None, estimator: str
         lines = paper_lines(log, runs)
         return Located(paper_estimate(lines, world), lines, runs)
     gain = infer_gain_dbi(log, plan) if gain_dbi is None else float(gain_dbi)
-    lines = robust_lines(log, runs, noise_db=noise_db, gain_dbi=gain, weak=weak,
+    lines = robust_lines(log, runs, PeakOptions(noise_db=noise_db, gain_dbi=gain), weak=weak,
                          ranges=ranges)
     if solver is None:
         solver = RobustSolver()

@@ -14,7 +14,8 @@ import numpy as np
 import pytest
 
 from localize.logs import RssLog
-from localize.peaks import BearingLine, fit_peaks, paper_lines, robust_lines
+from geometry.errors import InputError
+from localize.peaks import BearingLine, PeakOptions, fit_peaks, paper_lines, robust_lines
 from localize.segments import Run as SegRun
 from studies.rf import observe, received_power_dbm
 
@@ -319,9 +320,15 @@ def test_few_readings_omni_no_line_turn_censored_midpoint() -> None:
     assert abs(fit.peak_se - 2.0 * math.radians(5.0) / math.sqrt(12.0)) <= 1e-9
 
 
-def test_bad_parameters_raise() -> None:
+@pytest.mark.parametrize("field,value", [("noise_db", 0.0), ("noise_db", math.inf),
+                                         ("gain_dbi", -1.0), ("lobe_window", 1.2),
+                                         ("lobe_window", 0.0)])
+def test_bad_parameters_raise(field, value) -> None:
+    with pytest.raises(InputError) as info:
+        PeakOptions(**{field: value})
+    assert info.value.field == field
     log, runs = edge_log((0, 0), (10, 0), (5.0, 3.0))
-    with pytest.raises(ValueError):
-        robust_lines(log, runs, noise_db=0.0)
-    with pytest.raises(ValueError):
-        robust_lines(log, runs, lobe_window=1.2)
+    with pytest.raises(InputError, match="weak"):
+        robust_lines(log, runs, weak="sometimes")
+    with pytest.raises(InputError, match="PeakOptions"):
+        fit_peaks(log, runs, {"noise_db": 0.5})
