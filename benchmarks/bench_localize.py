@@ -10,6 +10,7 @@ how often the reported 95 % ellipse holds the truth; then the issue's ratios.
 
     python benchmarks/bench_localize.py benchmarks/plans/*.yaml [--trials 100] [--seed 0]
         [--shadowing 0] [--dropout 0] [--pose-noise 0] [--heading-noise 0] [--sensitivity -30]
+        [--assume-shadowing 0] [--assume-shadowing-corr 5]   # what the robust fits expect
 """
 
 from __future__ import annotations
@@ -42,6 +43,10 @@ def main() -> None:
     ap.add_argument("--pose-noise", type=float, default=0.0)
     ap.add_argument("--heading-noise", type=float, default=0.0)
     ap.add_argument("--sensitivity", type=float, default=-30.0)
+    ap.add_argument("--assume-shadowing", type=float, default=0.0,
+                    help="shadowing (dB) the robust estimator expects (its shadowing_db)")
+    ap.add_argument("--assume-shadowing-corr", type=float, default=5.0,
+                    help="correlation length (m) the robust estimator expects")
     args = ap.parse_args()
     options = SimOptions(shadowing_db=args.shadowing, dropout=args.dropout,
                          pose_noise_m=args.pose_noise, heading_noise_rad=args.heading_noise,
@@ -60,7 +65,9 @@ def main() -> None:
         res = {"paper": [], "robust": []}
         for j, em in enumerate(emitters):
             fixes = run_trial(plan, em, np.random.default_rng([args.seed, k, j]),
-                              options=options, solver=solver)
+                              options=options, solver=solver,
+                              shadowing_db=args.assume_shadowing,
+                              shadowing_corr_m=args.assume_shadowing_corr)
             for est_name, fix in fixes.items():
                 res[est_name].append((fix.success, fix.error_m, fix.ellipse_holds))
         name = given.name if given.is_dir() else given.stem

@@ -3,7 +3,8 @@
 ::
 
     localize-emitter LOG.csv [LOG.csv ...] [--map MAP] [--plan plan.yaml]
-                     [--estimator paper|robust] [--json] [--plot FILE]
+                     [--estimator paper|robust] [--shadowing-db DB [--shadowing-corr M]]
+                     [--json] [--plot FILE]
 
 Every argument, the map, the plan and every log are read and validated before any output,
 so bad input ends as one stderr line (file, row and column for a log), exit status 2, and
@@ -23,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -57,10 +59,17 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     p.add_argument("--plan", default=None, help="plan.yaml written by plan-routes (optional)")
     p.add_argument("--estimator", default="robust",
                    help="paper (raw maxima, least squares) or robust (default)")
+    p.add_argument("--shadowing-db", default="0",
+                   help="shadowing std of the environment, dB, that the robust fits allow "
+                        "for (default 0: none)")
+    p.add_argument("--shadowing-corr", default="5",
+                   help="correlation length of that shadowing, m (default 5)")
     p.add_argument("--json", action="store_true", help="JSON Lines, one object per log")
     p.add_argument("--plot", default=None, metavar="FILE",
                    help="write a PNG of the result (only with exactly one log)")
     a = p.parse_args(argv)
+    a.shadowing_db = _number("--shadowing-db", a.shadowing_db, strict=False)
+    a.shadowing_corr = _number("--shadowing-corr", a.shadowing_corr, strict=True)
     if a.estimator not in ESTIMATORS:
         raise InputError("--estimator", "", "paper or robust", describe(a.estimator))
     if a.plot is not None:
@@ -74,6 +83,18 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
             raise InputError("--plot", "", "a file in an existing folder",
                              f"no folder {out.parent}")
     return a
+
+
+def _number(flag: str, text: str, *, strict: bool) -> float:
+    """A finite number > 0 (``strict``) or >= 0 from the command line."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (math.isfinite(value) and (value > 0 if strict else value >= 0)):
+        expected = "a finite number > 0" if strict else "a finite number >= 0"
+        raise InputError(flag, "", expected, describe(text))
+    return value
 
 
 def _fmt(v: float | None, digits: int = 3) -> str:
@@ -114,7 +135,8 @@ def _main(argv: Sequence[str] | None = None) -> int:
     out = sys.stdout
     last: Located | None = None
     for name, log in zip(a.logs, logs):
-        last = localize(log, world=world, plan=plan, estimator=a.estimator, solver=solver)
+        last = localize(log, world=world, plan=plan, estimator=a.estimator, solver=solver,
+                        shadowing_db=a.shadowing_db, shadowing_corr_m=a.shadowing_corr)
         out.write((_json_line(name, last, a.estimator) if a.json
                    else summary_line(name, last, a.estimator)) + "\n")
     out.flush()

@@ -76,6 +76,18 @@ The robust estimator (:func:`robust_lines`)
     scales the likelihood-ratio test below, so shadowing bumps are also less often taken
     for peaks.
 
+    **Expected shadowing** (``PeakOptions.shadowing_db`` σ_s > 0, off by default).  A
+    field smooth over the main lobe tilts it and moves the fitted peak while the residuals
+    stay white, which neither σ̂² nor ρ can see.  Edge fits then add the field's
+    linearised effect, ``A·K·Aᵀ`` with ``A = (JᵀJ)⁻¹Jᵀ`` and ``K_ij = σ_s²·exp(−|p_i −
+    p_j|/ℓ)`` over the fitted readings' logged positions (readings repeated on later laps
+    share the field, so laps do not average it away).  The part of the field common to
+    all readings only moves the free level P0; a turn reads at one position, so turns are
+    unchanged.  The fits themselves are unchanged; only their standard errors, the lines'
+    weights and the range lines' σ grow.  On 120 simulated 12 m omni edges under a 1.5 dB,
+    5 m field the standardized peak errors have a spread of 4.5 without it and 0.86 with
+    it (``tests/test_peaks.py``).
+
     A group gives **no line** when it has too few readings for a fit: fewer than
     ``min_readings`` valid readings on an omni edge, fewer than 4 main-lobe readings on a
     directional edge.  A directional turn with fewer than 2 main-lobe readings (one, at the
@@ -127,6 +139,19 @@ The robust estimator (:func:`robust_lines`)
       vertex ``σ_perp² = floor² + (r·se(β_e))²``.  The range is not observable from one
       turn, so the weight uses ``turn_range_m``; :class:`localize.solve.RobustSolver`
       re-weights such lines with the distance to its estimate.
+
+    **Levels.**  Every directional edge fit of one log sees the same emitter through the
+    same antenna model, so all share one level P0 (the boresight RSS at 1 m, parameter 0),
+    up to shadowing.  A fit that took a sidelobe for the main lobe reports a level at
+    least the first sidelobe's 13.3 dB lower.  So an accepted directional edge fit whose
+    P0 lies more than ``level_drop_db`` (10 dB) below the highest P0 among the log's
+    accepted directional edge fits is rejected ("a sidelobe taken for the main lobe").
+    Measured on simulated trials of the directional sq×4 and tri×4 protocol plans under
+    the issue's hard conditions (sensitivity −85 dBm, far emitters heard through
+    sidelobes), 70 % of the edge fits whose line missed the truth by more than 5 claimed
+    standard errors sat more than 10 dB below the top level, against 3–12 % of the
+    others; under the protocol's conditions no good fit did.  Omni fits trade P0 against
+    the fitted distance and turns against the unknown range, so neither is checked.
 
     **Sidelobes.**  A directional fit is rejected when a reading outside its fitted main
     lobe (``|G·θ| > 1``) is stronger than the sinc² sidelobe envelope ``1/(π·G·θ)²`` of
@@ -183,7 +208,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -552,6 +577,18 @@ def _cov(jac: np.ndarray, sigma2: float) -> np.ndarray | None:
     return sigma2 * np.linalg.inv(jtj)
 
 
+def _shadowing_cov(jac: np.ndarray, positions: np.ndarray, st: "PeakOptions") -> np.ndarray:
+    """The parameters' covariance from a correlated shadowing field at the readings:
+    ``A·K·Aᵀ`` with ``A = (JᵀJ)⁻¹Jᵀ`` (the fit's linearised map from readings to
+    parameters) and ``K_ij = σ_s²·exp(−|p_i − p_j|/ℓ)``.  The part of the field common to
+    all readings moves only the free level P0."""
+    pos = np.asarray(positions, dtype=float)
+    dist = np.hypot(pos[:, None, 0] - pos[None, :, 0], pos[:, None, 1] - pos[None, :, 1])
+    k = st.shadowing_db**2 * np.exp(-dist / st.shadowing_corr_m)
+    a = np.linalg.solve(jac.T @ jac, jac.T)
+    return a @ k @ a.T
+
+
 @dataclass(frozen=True)
 class PeakOptions:
     """Knobs of the robust peak fits (:func:`fit_peaks`, :func:`robust_lines`).
@@ -588,6 +625,18 @@ class PeakOptions:
         Reject a directional fit when a reading outside its main lobe exceeds the sinc²
         sidelobe envelope by more than the margin (dB).  Assumes the DESIGN.md pattern;
         switch it off for an antenna with strong back lobes.
+    level_drop_db
+        Largest drop (dB, > 0; ``inf`` switches the check off) of a directional edge fit's
+        level P0 below the highest among the log's directional edge fits (see the module
+        notes, *Levels*).
+    shadowing_db, shadowing_corr_m
+        Expected log-normal shadowing of the environment: standard deviation (dB, >= 0;
+        0, the default, assumes none) and correlation length (m, > 0) of a field
+        ``ρ(r) = exp(−r/ℓ)`` over the reading positions.  A smooth field tilts a whole
+        edge profile and moves its fitted peak while the residuals stay white, so the
+        residual-based variance cannot see it; with ``shadowing_db > 0`` each edge fit's
+        covariance adds the field's effect, ``(JᵀJ)⁻¹Jᵀ·K·J(JᵀJ)⁻¹`` with
+        ``K_ij = σ_s²·exp(−|p_i − p_j|/ℓ)`` (see the module notes).
 
     Raises
     ------
@@ -606,8 +655,22 @@ class PeakOptions:
     min_lr: float = 6.0
     sidelobe_check: bool = True
     sidelobe_margin_db: float = 3.0
+    shadowing_db: float = 0.0
+    shadowing_corr_m: float = 5.0
+    level_drop_db: float = 10.0
 
     def __post_init__(self) -> None:
+        checks = (("shadowing_db", 0.0, False, "a finite number >= 0"),
+                  ("shadowing_corr_m", 0.0, True, "a finite number > 0"))
+        if not (isinstance(self.level_drop_db, (int, float)) and self.level_drop_db > 0):
+            raise InputError("options", "level_drop_db", "a number > 0 (inf: no check)",
+                             describe(self.level_drop_db))
+        for name, low, strict, expected in checks:
+            value = getattr(self, name)
+            ok = (isinstance(value, (int, float)) and not isinstance(value, bool)
+                  and math.isfinite(value) and (value > low if strict else value >= low))
+            if not ok:
+                raise InputError("options", name, expected, describe(value))
         for name in ("noise_db", "gain_dbi"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
@@ -691,15 +754,18 @@ def _or_censored(fit: PeakFit, g: _Group, coord: np.ndarray, build: Any,
 
 
 def _accept(g: _Group, st: PeakOptions, res: Any, build: Any, *, n: int, n_fit: int,
-            lo: float, hi: float, straight: tuple[np.ndarray, np.ndarray] | None = None
-            ) -> PeakFit:
+            lo: float, hi: float, straight: tuple[np.ndarray, np.ndarray] | None = None,
+            positions: np.ndarray | None = None) -> PeakFit:
     """Standard error of the peak (parameter 1), the interior and flatness tests, and
     (with ``straight`` = the fitted readings' positions and values) the likelihood-ratio
-    test against a straight profile, of a finished fit."""
+    test against a straight profile, of a finished fit.  ``positions`` (the fitted
+    readings' map positions, edges) adds the expected shadowing to the covariance."""
     p = res.x
     rms = float(np.sqrt(np.mean(res.fun**2)))
     sigma2 = _pooled_sigma2(res.fun, p.size, st.noise_db) * _correlation_inflation(res.fun)
     cov = _cov(res.jac, sigma2)
+    if cov is not None and positions is not None and st.shadowing_db > 0:
+        cov = cov + _shadowing_cov(res.jac, positions, st)
     common: dict[str, Any] = dict(n_readings=n, n_fit=n_fit, peak=float(p[1]),
                                   params=tuple(map(float, p)), rms_db=rms)
     if res.status < 0 or not np.all(np.isfinite(p)):
@@ -785,7 +851,8 @@ def _fit_omni_edge(g: _Group, st: PeakOptions) -> PeakFit:
                             f_scale=3.0 * st.noise_db, x_scale="jac", max_nfev=_MAX_NFEV)
     except (ValueError, np.linalg.LinAlgError):
         return _reject(g, "fit failed", n_readings=n)
-    return _accept(g, st, res, build, n=n, n_fit=n, lo=lo, hi=hi, straight=(s, y))
+    return _accept(g, st, res, build, n=n, n_fit=n, lo=lo, hi=hi, straight=(s, y),
+                   positions=xy[g.valid])
 
 
 class _TooFew(Exception):
@@ -950,7 +1017,7 @@ def _fit_dir_edge(g: _Group, st: PeakOptions) -> PeakFit:
         return _reject(g, side, n_readings=n, n_fit=int(lobe.sum()), peak=float(res.x[1]),
                        params=tuple(map(float, res.x)))
     return _accept(g, st, res, build, n=n, n_fit=int(lobe.sum()), lo=lo, hi=hi,
-                   straight=(s_valid[lobe], y_all[lobe]))
+                   straight=(s_valid[lobe], y_all[lobe]), positions=pv_all[lobe])
 
 
 def _fit_turn(g: _Group, st: PeakOptions) -> PeakFit:
@@ -1035,7 +1102,27 @@ def fit_peaks(log: Any, runs: Sequence[Any], options: PeakOptions = PeakOptions(
             fits.append(_fit_dir_edge(g, st))
         elif g.kind == "turn":
             fits.append(_fit_turn(g, st))
-    return fits
+    return _level_check(fits, st)
+
+
+def _level_check(fits: list[PeakFit], st: PeakOptions) -> list[PeakFit]:
+    """Reject directional edge fits whose level P0 lies more than ``level_drop_db`` below
+    the highest level of the log's accepted directional edge fits (see the module notes)."""
+    if not math.isfinite(st.level_drop_db):
+        return fits
+    idx = [i for i, f in enumerate(fits) if f.line is not None and f.kind == "edge"
+           and not _is_omni(f.antenna) and len(f.params) == 3]
+    if len(idx) < 2:
+        return fits
+    top = max(float(fits[i].params[0]) for i in idx)
+    out = list(fits)
+    for i in idx:
+        drop = top - float(fits[i].params[0])
+        if drop > st.level_drop_db:
+            out[i] = replace(fits[i], line=None, reason=(
+                f"level {drop:.1f} dB below the log's strongest directional edge fit: "
+                "a sidelobe taken for the main lobe"))
+    return out
 
 
 def robust_lines(log: Any, runs: Sequence[Any], options: PeakOptions = PeakOptions(), *,

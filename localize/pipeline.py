@@ -70,8 +70,8 @@ def infer_gain_dbi(log: RssLog, plan: Any = None) -> float:
 
 def localize(log: RssLog, *, world: Any = None, plan: Any = None, estimator: str = "robust",
              solver: RobustSolver | None = None, gain_dbi: float | None = None,
-             noise_db: float = 0.5, weak: bool | str = True, ranges: bool = True
-             ) -> Located:
+             noise_db: float = 0.5, weak: bool | str = True, ranges: bool = True,
+             shadowing_db: float = 0.0, shadowing_corr_m: float = 5.0) -> Located:
     """Estimate the emitter position from one validated log.
 
     Parameters
@@ -97,6 +97,9 @@ def localize(log: RssLog, *, world: Any = None, plan: Any = None, estimator: str
         Keep weak lines for rejected fits (robust estimator; see the module notes).
     ranges
         Add the range lines of omni edge fits (robust estimator; see the module notes).
+    shadowing_db, shadowing_corr_m
+        Expected shadowing of the environment (robust fits,
+        :class:`localize.peaks.PeakOptions`): 0 dB, the default, assumes none.
 
     Raises
     ------
@@ -112,8 +115,9 @@ def localize(log: RssLog, *, world: Any = None, plan: Any = None, estimator: str
         lines = paper_lines(log, runs)
         return Located(paper_estimate(lines, world), lines, runs)
     gain = infer_gain_dbi(log, plan) if gain_dbi is None else float(gain_dbi)
-    lines = robust_lines(log, runs, PeakOptions(noise_db=noise_db, gain_dbi=gain), weak=weak,
-                         ranges=ranges)
+    options = PeakOptions(noise_db=noise_db, gain_dbi=gain, shadowing_db=shadowing_db,
+                          shadowing_corr_m=shadowing_corr_m)
+    lines = robust_lines(log, runs, options, weak=weak, ranges=ranges)
     if solver is None:
         solver = RobustSolver()
     return Located(solver.solve(lines, world), lines, runs)

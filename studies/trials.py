@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import shapely
@@ -77,7 +78,8 @@ class TrialOutcome:
 
 def run_trial(plan: PlanFile, emitter: Emitter, rng: np.random.Generator | int, *,
               options: SimOptions = SimOptions(), estimators: Sequence[str] = ESTIMATORS,
-              solver: RobustSolver | None = None) -> dict[str, TrialOutcome]:
+              solver: RobustSolver | None = None, **localize_options: Any
+              ) -> dict[str, TrialOutcome]:
     """Simulate the plan's log for ``emitter`` once and localize it with each estimator.
 
     Parameters
@@ -94,13 +96,17 @@ def run_trial(plan: PlanFile, emitter: Emitter, rng: np.random.Generator | int, 
         Which estimators to run on the same log.
     solver
         A :class:`localize.solve.RobustSolver` to reuse across trials.
+    **localize_options
+        Further keywords of :func:`localize.pipeline.localize` (the robust fits' knobs,
+        such as ``shadowing_db``), the same for every estimator.
     """
     cols = simulate_log(plan, emitter, options, rng=rng)
     log = RssLog.from_columns(cols, source="trial")
     solver = RobustSolver() if solver is None else solver
     out: dict[str, TrialOutcome] = {}
     for name in estimators:
-        est = localize(log, plan=plan, estimator=name, solver=solver).estimate
+        est = localize(log, plan=plan, estimator=name, solver=solver,
+                       **localize_options).estimate
         err = (float(np.hypot(est.x - emitter.x, est.y - emitter.y))
                if est.success and est.x is not None and est.y is not None else None)
         out[name] = TrialOutcome(name, bool(est.success), est.x, est.y, err,

@@ -128,6 +128,19 @@ def test_cli_json_finds_emitter(setup, capsys, name, estimator):
     assert obj["lines_used"] >= 2
 
 
+def test_cli_shadowing_prior_widens_the_ellipse_not_the_fix(setup, capsys):
+    _, plan_path, log_path, em = setup["omni"]
+    fixes = []
+    for extra in ([], ["--shadowing-db", "2", "--shadowing-corr", "4"]):
+        status, out, err = _run(capsys, [str(log_path), "--plan", str(plan_path), "--json",
+                                         *extra])
+        assert status == 0 and err == ""
+        fixes.append(json.loads(out))
+    plain, aware = fixes
+    assert aware["success"] and math.hypot(aware["x"] - em.x, aware["y"] - em.y) <= TOL_M
+    assert aware["error_ellipse_95"]["a_m"] > plain["error_ellipse_95"]["a_m"]
+
+
 def test_cli_json_lines_in_order(setup, far_log, capsys):
     o, d = setup["omni"][2], setup["directional"][2]
     logs = [str(d), str(far_log), str(o), str(d)]
@@ -269,6 +282,10 @@ def test_cli_bad_log_exit_2(setup, capsys, tmp_path, kind):
     (["{tmp}/no-such-log.csv"], "no-such-log.csv"),
     (["{log}", "--bogus"], "--bogus"),
     ([], "arguments"),
+    (["{log}", "--shadowing-db", "-1"], "--shadowing-db"),
+    (["{log}", "--shadowing-db", "loud"], "--shadowing-db"),
+    (["{log}", "--shadowing-corr", "0"], "--shadowing-corr"),
+    (["{log}", "--shadowing-corr", "inf"], "--shadowing-corr"),
 ])
 def test_cli_bad_arguments_exit_2(setup, capsys, tmp_path, argv, names):
     log = str(setup["omni"][2])

@@ -332,3 +332,90 @@ def test_bad_parameters_raise(field, value) -> None:
         robust_lines(log, runs, weak="sometimes")
     with pytest.raises(InputError, match="PeakOptions"):
         fit_peaks(log, runs, {"noise_db": 0.5})
+
+
+# --------------------------------------------------------------------------- shadowing
+
+
+def _shadowed_peak_z(shadowing_prior: float, n_fields: int = 120) -> np.ndarray:
+    """(peak − foot)/peak_se of omni edge fits under fields of 1.5 dB, 5 m shadowing."""
+    from studies.simulate import ShadowingField
+
+    log, runs = edge_log((0, 0), (12, 0), (6.0, 4.0))
+    xy = np.stack([log.x, log.y], axis=-1)
+    opts = PeakOptions(shadowing_db=shadowing_prior, shadowing_corr_m=5.0)
+    z = []
+    for k in range(n_fields):
+        field = ShadowingField(1.5, 5.0, np.random.default_rng([11, k]))
+        white = np.random.default_rng([12, k]).normal(0.0, 0.5, log.rss.size)
+        noisy = dataclasses.replace(log, rss=log.rss + field(xy) + white)
+        (fit,) = fit_peaks(noisy, runs, opts)
+        if fit.line is not None:
+            z.append((along(fit.line) - 6.0) / fit.peak_se)
+    return np.asarray(z)
+
+
+def test_shadowing_prior_makes_peak_errors_match_their_standard_errors() -> None:
+    # A smooth field tilts the profile and moves the peak while the residuals stay
+    # white: the residual-based standard error is several times too small.  With the
+    # field's covariance in the fit, the standardized errors have about unit spread.
+    plain = _shadowed_peak_z(0.0)
+    aware = _shadowed_peak_z(1.5)
+    assert plain.size >= 100 and aware.size >= 100
+    assert float(np.std(plain)) > 2.0
+    assert 0.75 <= float(np.std(aware)) <= 1.3
+
+
+def test_shadowing_prior_widens_edge_fits_only() -> None:
+    log, runs = edge_log((0, 0), (10, 0), (4.0, 3.0), noise=0.5,
+                         rng=np.random.default_rng(4))
+    (a,) = fit_peaks(log, runs)
+    (b,) = fit_peaks(log, runs, PeakOptions(shadowing_db=1.0))
+    assert a.peak == b.peak  # the estimate itself is unchanged
+    assert b.peak_se > a.peak_se
+    # A turn reads at one position: the field is a common offset, absorbed by the level.
+    tlog, truns = turn_log((0, 0), 1.0, math.radians(120), (5.0, 2.0), noise=0.5,
+                           rng=np.random.default_rng(5))
+    (ta,) = fit_peaks(tlog, truns)
+    (tb,) = fit_peaks(tlog, truns, PeakOptions(shadowing_db=1.0))
+    assert ta.peak_se == tb.peak_se
+
+
+@pytest.mark.parametrize("field,value", [("shadowing_db", -0.1), ("shadowing_db", math.nan),
+                                         ("shadowing_corr_m", 0.0), ("shadowing_db", True),
+                                         ("level_drop_db", 0.0), ("level_drop_db", "10")])
+def test_bad_shadowing_and_level_options(field, value) -> None:
+    with pytest.raises(InputError) as info:
+        PeakOptions(**{field: value})
+    assert info.value.field == field
+
+
+def _two_robot_log(drop_db: float):
+    """The same directional edge profile heard by robot r0 and, ``drop_db`` weaker, by r1."""
+    log, runs = edge_log((0, 0), (10, 0), (4.0, 5.0), offset=math.radians(60.0), noise=0.3,
+                         rng=np.random.default_rng(8))
+    n = log.rss.size
+    cols = {k: np.concatenate([getattr(log, k), getattr(log, k)])
+            for k in ("t", "x", "y", "yaw", "antenna", "offset")}
+    robot = np.concatenate([log.robot, np.full(n, "r1")])
+    rss = np.concatenate([log.rss, log.rss - drop_db])
+    both = RssLog("test", robot, cols["t"], cols["x"], cols["y"], cols["yaw"], cols["antenna"],
+                  cols["offset"], rss)
+    (run,) = runs
+    other = dataclasses.replace(run, robot="r1", rows=run.rows + n)
+    return both, [run, other]
+
+
+def test_level_check_rejects_a_profile_far_below_the_strongest() -> None:
+    # Every directional edge fit of one log sees the same emitter with the same antenna,
+    # so one whose level is more than level_drop_db below the strongest is a sidelobe
+    # taken for the main lobe.
+    log, runs = _two_robot_log(20.0)
+    strong, weak = fit_peaks(log, runs)
+    assert strong.line is not None and weak.line is None
+    assert "sidelobe" in weak.reason
+    assert weak.params[0] == pytest.approx(strong.params[0] - 20.0, abs=1e-6)
+    kept = fit_peaks(log, runs, PeakOptions(level_drop_db=math.inf))
+    assert all(f.line is not None for f in kept)
+    log, runs = _two_robot_log(5.0)  # within the allowed drop: both kept
+    assert all(f.line is not None for f in fit_peaks(log, runs))
