@@ -22,9 +22,9 @@ The paper estimator (:func:`paper_lines`)
     vertex before it turns, and when the segmentation gives that repeated pose to the
     edge (it can, at fine turn steps), the vertex reading is no longer the last by
     position while the repeat, equal to it in a noise-free log, is; a receiver that
-    reports whole dBm gives plateaus that reach the end the same way.  Over several laps the maximum is
-    taken over the union of the laps' readings, the natural extension of "the maximum of
-    the edge".  The line passes through the logged pose of that reading (the run's apex
+    reports whole dBm gives plateaus that reach the end the same way.  Over several laps
+    the maximum is taken over the union of the laps' readings, the natural extension of
+    "the maximum of the edge".  The line passes through the logged pose of that reading (the run's apex
     for a turn) with direction: run heading + π/2 (omni edges), logged yaw + antenna offset
     (directional).  Weight 1.0, ``sigma_m`` NaN.
 
