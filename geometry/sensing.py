@@ -36,6 +36,9 @@ REFERENCE_FREQ_HZ = 1.4e9
 DEFAULT_THRESHOLD_DBM = -30.0
 DEFAULT_DIRECTIONAL_GAIN_DBI = 8.0
 DEFAULT_THETA_MIN = math.radians(15.0)
+#: Smallest independence angle a Sensing accepts, radians (far above the 1e-9 rad tie
+#: tolerance of geometry.observations).
+MIN_THETA_RAD = 1e-6
 MIN_EDGE_LENGTH = 1.0
 
 SHAPE_SIDES: dict[str, int] = {"tri": 3, "sq": 4, "hex": 6}
@@ -163,8 +166,11 @@ class Sensing:
         _check_antenna(self.antenna)
         if not math.isfinite(self.range_m) or self.range_m <= 0:
             raise SensingError("sensing_range", "", "a range > 0 m", describe(self.range_m))
-        if not (0.0 < self.theta_min < math.pi / 2):
-            raise SensingError("theta_min", "", "an angle in (0, 90°)", describe(self.theta_min))
+        # Below MIN_THETA_RAD parallel lines would count as independent within the angle
+        # tolerance of geometry.observations, which no independence angle means.
+        if not (MIN_THETA_RAD <= self.theta_min < math.pi / 2):
+            raise SensingError("theta_min", "", "an angle in [1e-6 rad, 90°)",
+                               describe(self.theta_min))
 
     @classmethod
     def default(cls, antenna: Antenna = "omni", *, gain_dbi: float | None = None,

@@ -83,8 +83,9 @@ The robust estimator (:func:`robust_lines`)
     p_j|/ℓ)`` over the fitted readings' logged positions (readings repeated on later laps
     share the field, so laps do not average it away).  The part of the field common to
     all readings only moves the free level P0; a turn reads at one position, so turns are
-    unchanged.  The fits themselves are unchanged; only their standard errors, the lines'
-    weights and the range lines' σ grow.  On 120 simulated 12 m omni edges under a 1.5 dB,
+    unchanged.  The fitted values are unchanged; their standard errors grow, and with them
+    the lines' and range lines' σ, and the flat-profile and ``z_min`` tests see the larger
+    errors, so a fit that only just passed them can be rejected.  On 120 simulated 12 m omni edges under a 1.5 dB,
     5 m field the standardized peak errors have a spread of 4.5 without it and 0.86 with
     it (``tests/test_peaks.py``).
 
@@ -208,6 +209,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
+from numbers import Real as numbers_Real
 from dataclasses import dataclass, replace
 from typing import Any
 
@@ -224,6 +226,7 @@ __all__ = [
     "BearingLine",
     "PeakFit",
     "PeakOptions",
+    "LOSSES",
     "PRIOR_DOF",
     "paper_lines",
     "robust_lines",
@@ -589,6 +592,10 @@ def _shadowing_cov(jac: np.ndarray, positions: np.ndarray, st: "PeakOptions") ->
     return a @ k @ a.T
 
 
+#: Losses of ``scipy.optimize.least_squares`` that :class:`PeakOptions` accepts.
+LOSSES = ("linear", "soft_l1", "huber", "cauchy", "arctan")
+
+
 @dataclass(frozen=True)
 class PeakOptions:
     """Knobs of the robust peak fits (:func:`fit_peaks`, :func:`robust_lines`).
@@ -641,7 +648,9 @@ class PeakOptions:
     Raises
     ------
     InputError
-        A value outside the range given above.
+        A value outside the range given above (numbers must be finite and not bool, the
+        other fields >= 0 unless stated; ``min_readings`` an integer >= 1; ``loss`` one of
+        :data:`LOSSES`).
     """
 
     noise_db: float = 0.5
@@ -660,24 +669,41 @@ class PeakOptions:
     level_drop_db: float = 10.0
 
     def __post_init__(self) -> None:
-        checks = (("shadowing_db", 0.0, False, "a finite number >= 0"),
-                  ("shadowing_corr_m", 0.0, True, "a finite number > 0"))
-        if not (isinstance(self.level_drop_db, (int, float)) and self.level_drop_db > 0):
-            raise InputError("options", "level_drop_db", "a number > 0 (inf: no check)",
-                             describe(self.level_drop_db))
-        for name, low, strict, expected in checks:
+        # (field, lowest value, lowest excluded, infinity allowed)
+        numbers = (("noise_db", 0.0, True, False), ("gain_dbi", 0.0, True, False),
+                   ("z_min", 0.0, False, False), ("sigma_floor_m", 0.0, False, False),
+                   ("turn_range_m", 0.0, True, False), ("min_lr", 0.0, False, False),
+                   ("sidelobe_margin_db", 0.0, False, False),
+                   ("level_drop_db", 0.0, True, True), ("shadowing_db", 0.0, False, False),
+                   ("shadowing_corr_m", 0.0, True, False))
+        for name, low, strict, inf_ok in numbers:
             value = getattr(self, name)
-            ok = (isinstance(value, (int, float)) and not isinstance(value, bool)
-                  and math.isfinite(value) and (value > low if strict else value >= low))
+            ok = isinstance(value, numbers_Real) and not isinstance(value, (bool, np.bool_))
+            if ok:
+                v = float(value)
+                ok = (not math.isnan(v) and (inf_ok or math.isfinite(v))
+                      and (v > low if strict else v >= low))
             if not ok:
+                expected = (f"a number {'>' if strict else '>='} {low:g}"
+                            + (" (inf: no check)" if inf_ok else ", finite"))
                 raise InputError("options", name, expected, describe(value))
-        for name in ("noise_db", "gain_dbi"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
-                raise InputError("options", name, "a finite number > 0", describe(value))
-        if not (isinstance(self.lobe_window, (int, float)) and 0.0 < self.lobe_window < 1.0):
-            raise InputError("options", "lobe_window", "a number in (0, 1)",
-                             describe(self.lobe_window))
+            object.__setattr__(self, name, float(value))
+        lw = self.lobe_window
+        if not (isinstance(lw, numbers_Real) and not isinstance(lw, (bool, np.bool_))
+                and 0.0 < float(lw) < 1.0):
+            raise InputError("options", "lobe_window", "a number in (0, 1)", describe(lw))
+        object.__setattr__(self, "lobe_window", float(lw))
+        mr = self.min_readings
+        if isinstance(mr, (bool, np.bool_)) or not isinstance(mr, (int, np.integer)) or mr < 1:
+            raise InputError("options", "min_readings", "an integer >= 1", describe(mr))
+        object.__setattr__(self, "min_readings", int(mr))
+        if self.loss not in LOSSES:
+            raise InputError("options", "loss", "one of " + ", ".join(LOSSES),
+                             describe(self.loss))
+        if not isinstance(self.sidelobe_check, (bool, np.bool_)):
+            raise InputError("options", "sidelobe_check", "True or False",
+                             describe(self.sidelobe_check))
+        object.__setattr__(self, "sidelobe_check", bool(self.sidelobe_check))
 
     @property
     def gain(self) -> float:
@@ -1121,8 +1147,11 @@ def _level_check(fits: list[PeakFit], st: PeakOptions) -> list[PeakFit]:
         if drop > st.level_drop_db:
             out[i] = replace(fits[i], line=None, reason=(
                 f"level {drop:.1f} dB below the log's strongest directional edge fit: "
-                "a sidelobe taken for the main lobe"))
+                f"{_SIDELOBE_LEVEL}"))
     return out
+
+
+_SIDELOBE_LEVEL = "a sidelobe taken for the main lobe"
 
 
 def robust_lines(log: Any, runs: Sequence[Any], options: PeakOptions = PeakOptions(), *,
@@ -1154,7 +1183,9 @@ def robust_lines(log: Any, runs: Sequence[Any], options: PeakOptions = PeakOptio
     fits = fit_peaks(log, runs, options)
     lines = [f.line for f in fits if f.line is not None]
     if weak and (weak == "always" or not _spread(lines)):
-        have = {(f.robot, f.group, f.kind, f.antenna) for f in fits if f.line is not None}
+        # A group the level check rejected heard a sidelobe: its raw maximum is no better.
+        have = {(f.robot, f.group, f.kind, f.antenna) for f in fits
+                if f.line is not None or f.reason.endswith(_SIDELOBE_LEVEL)}
         for ln in paper_lines(log, runs):
             if (ln.robot, ln.group, ln.kind, ln.antenna) in have:
                 continue

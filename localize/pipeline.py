@@ -104,19 +104,21 @@ def localize(log: RssLog, *, world: Any = None, plan: Any = None, estimator: str
     Raises
     ------
     InputError
-        An unknown estimator name.
+        An unknown estimator name, or a robust knob out of range
+        (:class:`localize.peaks.PeakOptions`), whichever the estimator.
     """
     if estimator not in ESTIMATORS:
         raise InputError("--estimator", "", "paper or robust", describe(estimator))
     if world is None and plan is not None:
         world = plan.world
+    gain = infer_gain_dbi(log, plan) if gain_dbi is None else gain_dbi
+    # Built (and so checked) for either estimator; only the robust one uses it.
+    options = PeakOptions(noise_db=noise_db, gain_dbi=gain, shadowing_db=shadowing_db,
+                          shadowing_corr_m=shadowing_corr_m)
     runs = segment_log(log, plan=plan)
     if estimator == "paper":
         lines = paper_lines(log, runs)
         return Located(paper_estimate(lines, world), lines, runs)
-    gain = infer_gain_dbi(log, plan) if gain_dbi is None else float(gain_dbi)
-    options = PeakOptions(noise_db=noise_db, gain_dbi=gain, shadowing_db=shadowing_db,
-                          shadowing_corr_m=shadowing_corr_m)
     lines = robust_lines(log, runs, options, weak=weak, ranges=ranges)
     if solver is None:
         solver = RobustSolver()

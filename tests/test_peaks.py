@@ -419,3 +419,29 @@ def test_level_check_rejects_a_profile_far_below_the_strongest() -> None:
     assert all(f.line is not None for f in kept)
     log, runs = _two_robot_log(5.0)  # within the allowed drop: both kept
     assert all(f.line is not None for f in fit_peaks(log, runs))
+
+
+@pytest.mark.parametrize("field,value", [
+    ("noise_db", True), ("gain_dbi", True), ("level_drop_db", True), ("z_min", math.nan),
+    ("min_lr", math.nan), ("sigma_floor_m", -1.0), ("min_readings", 2.5),
+    ("min_readings", 0), ("turn_range_m", -5.0), ("sidelobe_margin_db", math.nan),
+    ("loss", "bogus"), ("sidelobe_check", "yes"), ("noise_db", math.inf)])
+def test_every_peak_option_is_checked(field, value) -> None:
+    with pytest.raises(InputError) as info:
+        PeakOptions(**{field: value})
+    assert info.value.field == field and "\n" not in str(info.value)
+
+
+def test_numpy_scalars_are_accepted_as_numbers() -> None:
+    opts = PeakOptions(noise_db=np.float32(0.5), level_drop_db=np.int64(12),
+                       min_readings=np.int64(6), shadowing_db=np.float64(1.0))
+    assert type(opts.noise_db) is float and opts.noise_db == pytest.approx(0.5, abs=1e-7)
+    assert opts.level_drop_db == 12.0 and opts.min_readings == 6
+
+
+def test_level_rejected_groups_do_not_return_as_weak_lines() -> None:
+    log, runs = _two_robot_log(20.0)
+    # One direction only: the weak fallback is active, yet the sidelobe group stays out.
+    weak = robust_lines(log, runs, weak=True)
+    assert [ln.robot for ln in weak] == ["r0"]
+    assert len(robust_lines(log, runs, PeakOptions(level_drop_db=math.inf), weak=True)) == 2
