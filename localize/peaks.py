@@ -141,18 +141,28 @@ The robust estimator (:func:`robust_lines`)
       turn, so the weight uses ``turn_range_m``; :class:`localize.solve.RobustSolver`
       re-weights such lines with the distance to its estimate.
 
-    **Levels.**  Every directional edge fit of one log sees the same emitter through the
-    same antenna model, so all share one level P0 (the boresight RSS at 1 m, parameter 0),
-    up to shadowing.  A fit that took a sidelobe for the main lobe reports a level at
-    least the first sidelobe's 13.3 dB lower.  So an accepted directional edge fit whose
-    P0 lies more than ``level_drop_db`` (10 dB) below the highest P0 among the log's
-    accepted directional edge fits is rejected ("a sidelobe taken for the main lobe").
-    Measured on simulated trials of the directional sq×4 and tri×4 protocol plans under
-    the issue's hard conditions (sensitivity −85 dBm, far emitters heard through
-    sidelobes), 70 % of the edge fits whose line missed the truth by more than 5 claimed
-    standard errors sat more than 10 dB below the top level, against 3–12 % of the
-    others; under the protocol's conditions no good fit did.  Omni fits trade P0 against
-    the fitted distance and turns against the unknown range, so neither is checked.
+    **Levels.**  Every edge fit of one log sees the same emitter, so all fits of one
+    antenna kind share one level P0 (the RSS at 1 m on the boresight, parameter 0), up to
+    shadowing.  A directional fit that took a sidelobe for the main lobe reports a level
+    at least the first sidelobe's 13.3 dB lower; an omni fit whose fitted distance is far
+    too short (a shadowing bump on the flat profile of a far emitter, taken for the peak)
+    reports a level lower by 20·log10 of the ratio.  So an accepted edge fit whose P0 lies
+    more than ``level_drop_db`` (10 dB) below the highest P0 among the log's accepted edge
+    fits of its kind (omni, or directional) is rejected.  Measured on 50 simulated trials
+    each under the issue's hard conditions (sensitivity −85 dBm, 1.5 dB shadowing), with
+    "bad" a line that missed the truth by more than 5 claimed standard errors:
+
+    ========================  ============  =============
+    plan                      bad rejected  good rejected
+    ========================  ============  =============
+    directional sq×4          102/147       4/40
+    directional hex×4         277/318       0/55
+    omni tri×4                26/100        3/67
+    omni hex×4                109/198       4/113
+    ========================  ============  =============
+
+    Under the protocol's conditions no good fit was rejected in any of them.  Turns are
+    not checked: their level depends on the unknown range.
 
     **Sidelobes.**  A directional fit is rejected when a reading outside its fitted main
     lobe (``|G·θ| > 1``) is stronger than the sinc² sidelobe envelope ``1/(π·G·θ)²`` of
@@ -633,9 +643,9 @@ class PeakOptions:
         sidelobe envelope by more than the margin (dB).  Assumes the DESIGN.md pattern;
         switch it off for an antenna with strong back lobes.
     level_drop_db
-        Largest drop (dB, > 0; ``inf`` switches the check off) of a directional edge fit's
-        level P0 below the highest among the log's directional edge fits (see the module
-        notes, *Levels*).
+        Largest drop (dB, > 0; ``inf`` switches the check off) of an edge fit's level P0
+        below the highest among the log's edge fits of the same antenna kind (see the
+        module notes, *Levels*).
     shadowing_db, shadowing_corr_m
         Expected log-normal shadowing of the environment: standard deviation (dB, >= 0;
         0, the default, assumes none) and correlation length (m, > 0) of a field
@@ -1132,26 +1142,31 @@ def fit_peaks(log: Any, runs: Sequence[Any], options: PeakOptions = PeakOptions(
 
 
 def _level_check(fits: list[PeakFit], st: PeakOptions) -> list[PeakFit]:
-    """Reject directional edge fits whose level P0 lies more than ``level_drop_db`` below
-    the highest level of the log's accepted directional edge fits (see the module notes)."""
+    """Reject edge fits whose level P0 lies more than ``level_drop_db`` below the highest
+    level of the log's accepted edge fits of the same antenna kind (omni or directional;
+    see the module notes)."""
     if not math.isfinite(st.level_drop_db):
         return fits
-    idx = [i for i, f in enumerate(fits) if f.line is not None and f.kind == "edge"
-           and not _is_omni(f.antenna) and len(f.params) == 3]
-    if len(idx) < 2:
-        return fits
-    top = max(float(fits[i].params[0]) for i in idx)
     out = list(fits)
-    for i in idx:
-        drop = top - float(fits[i].params[0])
-        if drop > st.level_drop_db:
-            out[i] = replace(fits[i], line=None, reason=(
-                f"level {drop:.1f} dB below the log's strongest directional edge fit: "
-                f"{_SIDELOBE_LEVEL}"))
+    for omni, why in ((False, "a sidelobe taken for the main lobe"),
+                      (True, "a fitted distance far too short (a shadowing bump taken for "
+                             "the peak)")):
+        idx = [i for i, f in enumerate(fits) if f.line is not None and f.kind == "edge"
+               and _is_omni(f.antenna) == omni and len(f.params) == 3]
+        if len(idx) < 2:
+            continue
+        top = max(float(fits[i].params[0]) for i in idx)
+        kind = "omni" if omni else "directional"
+        for i in idx:
+            drop = top - float(fits[i].params[0])
+            if drop > st.level_drop_db:
+                out[i] = replace(fits[i], line=None, reason=(
+                    f"level {drop:.1f} {_LEVEL_MARK} {kind} edge fit: {why}"))
     return out
 
 
-_SIDELOBE_LEVEL = "a sidelobe taken for the main lobe"
+#: Marks the reason of a fit rejected by the level check.
+_LEVEL_MARK = "dB below the log's strongest"
 
 
 def robust_lines(log: Any, runs: Sequence[Any], options: PeakOptions = PeakOptions(), *,
@@ -1183,9 +1198,10 @@ def robust_lines(log: Any, runs: Sequence[Any], options: PeakOptions = PeakOptio
     fits = fit_peaks(log, runs, options)
     lines = [f.line for f in fits if f.line is not None]
     if weak and (weak == "always" or not _spread(lines)):
-        # A group the level check rejected heard a sidelobe: its raw maximum is no better.
+        # A group the level check rejected heard a sidelobe or a shadowing bump: its raw
+        # maximum is no better.
         have = {(f.robot, f.group, f.kind, f.antenna) for f in fits
-                if f.line is not None or f.reason.endswith(_SIDELOBE_LEVEL)}
+                if f.line is not None or _LEVEL_MARK in f.reason}
         for ln in paper_lines(log, runs):
             if (ln.robot, ln.group, ln.kind, ln.antenna) in have:
                 continue

@@ -390,9 +390,10 @@ def test_bad_shadowing_and_level_options(field, value) -> None:
     assert info.value.field == field
 
 
-def _two_robot_log(drop_db: float):
-    """The same directional edge profile heard by robot r0 and, ``drop_db`` weaker, by r1."""
-    log, runs = edge_log((0, 0), (10, 0), (4.0, 5.0), offset=math.radians(60.0), noise=0.3,
+def _two_robot_log(drop_db: float, offset: float | None = math.radians(60.0)):
+    """The same edge profile (directional, or omni with ``offset=None``) heard by robot r0
+    and, ``drop_db`` weaker, by r1."""
+    log, runs = edge_log((0, 0), (10, 0), (4.0, 5.0), offset=offset, noise=0.3,
                          rng=np.random.default_rng(8))
     n = log.rss.size
     cols = {k: np.concatenate([getattr(log, k), getattr(log, k)])
@@ -418,6 +419,17 @@ def test_level_check_rejects_a_profile_far_below_the_strongest() -> None:
     kept = fit_peaks(log, runs, PeakOptions(level_drop_db=math.inf))
     assert all(f.line is not None for f in kept)
     log, runs = _two_robot_log(5.0)  # within the allowed drop: both kept
+    assert all(f.line is not None for f in fit_peaks(log, runs))
+
+
+def test_level_check_on_omni_fits() -> None:
+    # Omni fits are compared among themselves: a level 20 dB low means a fitted distance
+    # ten times too short.
+    log, runs = _two_robot_log(20.0, offset=None)
+    strong, weak = fit_peaks(log, runs)
+    assert strong.line is not None and weak.line is None
+    assert "omni edge fit" in weak.reason and "shadowing bump" in weak.reason
+    log, runs = _two_robot_log(5.0, offset=None)
     assert all(f.line is not None for f in fit_peaks(log, runs))
 
 
