@@ -645,7 +645,9 @@ class PeakOptions:
     level_drop_db
         Largest drop (dB, > 0; ``inf`` switches the check off) of an edge fit's level P0
         below the highest among the log's edge fits of the same antenna kind (see the
-        module notes, *Levels*).
+        module notes, *Levels*).  The check assumes the robots' receivers agree in level
+        to well within this margin; raise it, or switch it off, for a swarm whose
+        receivers are calibrated differently.
     shadowing_db, shadowing_corr_m
         Expected log-normal shadowing of the environment: standard deviation (dB, >= 0;
         0, the default, assumes none) and correlation length (m, > 0) of a field
