@@ -4,7 +4,7 @@
 
     localize-emitter LOG.csv [LOG.csv ...] [--map MAP] [--plan plan.yaml]
                      [--estimator paper|robust] [--shadowing-db DB [--shadowing-corr M]]
-                     [--json] [--plot FILE]
+                     [--level-drop-db DB] [--json] [--plot FILE]
 
 Every argument, the map, the plan and every log are read and validated before any output,
 so bad input ends as one stderr line (file, row and column for a log), exit status 2, and
@@ -64,12 +64,17 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
                         "for (default 0: none)")
     p.add_argument("--shadowing-corr", default="5",
                    help="correlation length of that shadowing, m (default 5)")
+    p.add_argument("--level-drop-db", default="10",
+                   help="reject edge fits whose level lies more than this far below the "
+                        "log's strongest of their antenna kind, dB; inf: no check "
+                        "(default 10; raise it for receivers calibrated differently)")
     p.add_argument("--json", action="store_true", help="JSON Lines, one object per log")
     p.add_argument("--plot", default=None, metavar="FILE",
                    help="write a PNG of the result (only with exactly one log)")
     a = p.parse_args(argv)
     a.shadowing_db = _number("--shadowing-db", a.shadowing_db, strict=False)
     a.shadowing_corr = _number("--shadowing-corr", a.shadowing_corr, strict=True)
+    a.level_drop_db = _number("--level-drop-db", a.level_drop_db, strict=True, inf_ok=True)
     if a.estimator not in ESTIMATORS:
         raise InputError("--estimator", "", "paper or robust", describe(a.estimator))
     if a.plot is not None:
@@ -85,14 +90,16 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     return a
 
 
-def _number(flag: str, text: str, *, strict: bool) -> float:
-    """A finite number > 0 (``strict``) or >= 0 from the command line."""
+def _number(flag: str, text: str, *, strict: bool, inf_ok: bool = False) -> float:
+    """A number > 0 (``strict``) or >= 0 from the command line, finite unless ``inf_ok``."""
     try:
         value = float(text)
     except ValueError:
         value = math.nan
-    if not (math.isfinite(value) and (value > 0 if strict else value >= 0)):
-        expected = "a finite number > 0" if strict else "a finite number >= 0"
+    finite = math.isfinite(value) or (inf_ok and value == math.inf)
+    if not (finite and (value > 0 if strict else value >= 0)):
+        expected = (f"a {'number' if inf_ok else 'finite number'} {'>' if strict else '>='} 0"
+                    + (" (inf: no check)" if inf_ok else ""))
         raise InputError(flag, "", expected, describe(text))
     return value
 
@@ -136,7 +143,8 @@ def _main(argv: Sequence[str] | None = None) -> int:
     last: Located | None = None
     for name, log in zip(a.logs, logs):
         last = localize(log, world=world, plan=plan, estimator=a.estimator, solver=solver,
-                        shadowing_db=a.shadowing_db, shadowing_corr_m=a.shadowing_corr)
+                        shadowing_db=a.shadowing_db, shadowing_corr_m=a.shadowing_corr,
+                        level_drop_db=a.level_drop_db)
         out.write((_json_line(name, last, a.estimator) if a.json
                    else summary_line(name, last, a.estimator)) + "\n")
     out.flush()

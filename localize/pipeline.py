@@ -71,7 +71,8 @@ def infer_gain_dbi(log: RssLog, plan: Any = None) -> float:
 def localize(log: RssLog, *, world: Any = None, plan: Any = None, estimator: str = "robust",
              solver: RobustSolver | None = None, gain_dbi: float | None = None,
              noise_db: float = 0.5, weak: bool | str = True, ranges: bool = True,
-             shadowing_db: float = 0.0, shadowing_corr_m: float = 5.0) -> Located:
+             shadowing_db: float = 0.0, shadowing_corr_m: float = 5.0,
+             level_drop_db: float = 10.0) -> Located:
     """Estimate the emitter position from one validated log.
 
     Parameters
@@ -100,6 +101,9 @@ def localize(log: RssLog, *, world: Any = None, plan: Any = None, estimator: str
     shadowing_db, shadowing_corr_m
         Expected shadowing of the environment (robust fits,
         :class:`localize.peaks.PeakOptions`): 0 dB, the default, assumes none.
+    level_drop_db
+        The robust fits' level check (:class:`localize.peaks.PeakOptions`); ``inf``
+        switches it off.
 
     Raises
     ------
@@ -114,7 +118,7 @@ def localize(log: RssLog, *, world: Any = None, plan: Any = None, estimator: str
     gain = infer_gain_dbi(log, plan) if gain_dbi is None else gain_dbi
     # Built (and so checked) for either estimator; only the robust one uses it.
     options = PeakOptions(noise_db=noise_db, gain_dbi=gain, shadowing_db=shadowing_db,
-                          shadowing_corr_m=shadowing_corr_m)
+                          shadowing_corr_m=shadowing_corr_m, level_drop_db=level_drop_db)
     runs = segment_log(log, plan=plan)
     if estimator == "paper":
         lines = paper_lines(log, runs)

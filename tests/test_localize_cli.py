@@ -9,6 +9,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import shapely
 
@@ -20,6 +21,7 @@ from localize.pipeline import Located, localize
 from localize.solve import RobustSolver
 from objectives import metrics
 from planner.plan import Plan, write_plan
+from studies.rf import observe, received_power_dbm
 from studies.simulate import Emitter, SimOptions, simulate_log, write_log
 
 WEIGHTS = (1.0, 1.0, 1.0, 1.0)
@@ -139,6 +141,45 @@ def test_cli_shadowing_prior_widens_the_ellipse_not_the_fix(setup, capsys):
     plain, aware = fixes
     assert aware["success"] and math.hypot(aware["x"] - em.x, aware["y"] - em.y) <= TOL_M
     assert aware["error_ellipse_95"]["a_m"] > plain["error_ellipse_95"]["a_m"]
+
+
+def test_cli_level_drop_option_reaches_the_fits(capsys, tmp_path):
+    # Robot r1 hears r0's directional edge profile 20 dB weaker: by default its fit is
+    # rejected (one bearing line: no fix); with the check off both lines are used.
+    n = 101
+    xy = np.stack([np.linspace(0.0, 10.0, n), np.zeros(n)], axis=-1)
+    psi = math.radians(60.0)
+    power = received_power_dbm(xy, np.array([4.0, 5.0]), pt_dbm=25.0, freq_hz=1.4e9,
+                               boresight=np.full(n, psi), gain_dbi=8.0)
+    rss = np.asarray(observe(power, sensitivity_dbm=-30.0, noise_sigma_db=0.3,
+                             rng=np.random.default_rng(8)), float)
+    rows = {"robot": np.array(["r0"] * n + ["r1"] * n), "t": np.tile(0.2 * np.arange(n), 2),
+            "x": np.tile(xy[:, 0], 2), "y": np.tile(xy[:, 1], 2), "yaw": np.zeros(2 * n),
+            "antenna": np.array(["a0"] * (2 * n)), "offset": np.full(2 * n, psi),
+            "rss_dbm": np.concatenate([rss, rss - 20.0])}
+    path = write_log(rows, tmp_path / "two.csv")
+    used = {}
+    for value in ("10", "inf"):
+        status, out, err = _run(capsys, [str(path), "--json", "--level-drop-db", value])
+        assert status == 0 and err == ""
+        used[value] = json.loads(out)["lines_used"]
+    assert used["10"] == 1 and used["inf"] == 2
+
+
+@pytest.mark.parametrize("value", ["inf", "25"])
+def test_cli_level_drop_option(setup, capsys, value):
+    # The protocol-like logs of these tests have no inconsistent levels: the same fix
+    # whether the check is off, loose or at its default.
+    _, plan_path, log_path, em = setup["directional"]
+    base = [str(log_path), "--plan", str(plan_path), "--json"]
+    status, out, _ = _run(capsys, base)
+    assert status == 0
+    default = json.loads(out)
+    status, out, err = _run(capsys, [*base, "--level-drop-db", value])
+    assert status == 0 and err == ""
+    other = json.loads(out)
+    assert other["success"] and math.hypot(other["x"] - em.x, other["y"] - em.y) <= TOL_M
+    assert abs(other["x"] - default["x"]) <= 1e-9 and abs(other["y"] - default["y"]) <= 1e-9
 
 
 def test_cli_json_lines_in_order(setup, far_log, capsys):
@@ -286,6 +327,9 @@ def test_cli_bad_log_exit_2(setup, capsys, tmp_path, kind):
     (["{log}", "--shadowing-db", "loud"], "--shadowing-db"),
     (["{log}", "--shadowing-corr", "0"], "--shadowing-corr"),
     (["{log}", "--shadowing-corr", "inf"], "--shadowing-corr"),
+    (["{log}", "--level-drop-db", "0"], "--level-drop-db"),
+    (["{log}", "--level-drop-db", "-inf"], "--level-drop-db"),
+    (["{log}", "--level-drop-db", "nan"], "--level-drop-db"),
 ])
 def test_cli_bad_arguments_exit_2(setup, capsys, tmp_path, argv, names):
     log = str(setup["omni"][2])
