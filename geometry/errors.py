@@ -9,6 +9,8 @@ what was found, so the commands can print it as it is.
 from __future__ import annotations
 
 import functools
+import math
+import numbers
 import sys
 from collections.abc import Callable
 from typing import Any
@@ -19,6 +21,8 @@ __all__ = [
     "ShapeError",
     "SensingError",
     "describe",
+    "real_number",
+    "parse_number",
     "cli_errors",
 ]
 
@@ -67,6 +71,49 @@ def describe(value: Any, limit: int = 60) -> str:
     if len(text) > limit:
         text = text[: limit - 3] + "..."
     return text
+
+
+def real_number(source: str, field: str, value: Any, *, low: float | None = None,
+                strict: bool = False, high: float | None = None, allow_inf: bool = False,
+                shown: Any = None) -> float:
+    """``value`` as a float, if it is a real number (Python's or numpy's, not a bool nor a
+    string) within the bounds: ``> low`` (``strict``) or ``>= low``, ``< high``, finite
+    unless ``allow_inf``.
+
+    Raises
+    ------
+    InputError
+        Naming ``source`` and ``field``, the bounds in words, and ``shown`` (default:
+        ``value``) as found.
+    """
+    words = "a number" if allow_inf else "a finite number"
+    if low is not None:
+        words += f" {'>' if strict else '>='} {low:g}"
+    if high is not None:
+        words += f" and < {high:g}"
+    if allow_inf:
+        words += " (inf allowed)"
+    # numpy's bool_ is not a numbers.Real, Python's bool is.
+    ok = isinstance(value, numbers.Real) and not isinstance(value, bool)
+    v = float(value) if ok else math.nan
+    ok = ok and not math.isnan(v) and (allow_inf or math.isfinite(v))
+    if ok and low is not None:
+        ok = v > low if strict else v >= low
+    if ok and high is not None:
+        ok = v < high
+    if not ok:
+        raise InputError(source, field, words, describe(value if shown is None else shown))
+    return v
+
+
+def parse_number(flag: str, text: str, **bounds: Any) -> float:
+    """A command-line number: ``text`` parsed as a float and checked by
+    :func:`real_number` (same keywords), the text itself shown when it is rejected."""
+    try:
+        value: Any = float(text)
+    except (TypeError, ValueError):
+        value = None  # not a number at all: rejected, shown as typed
+    return real_number(flag, "", value, shown=text, **bounds)
 
 
 def cli_errors(main: Callable[..., int | None]) -> Callable[..., int]:

@@ -24,13 +24,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from geometry.errors import InputError, cli_errors, describe
+from geometry.errors import InputError, cli_errors, describe, parse_number
 from geometry.maps import load_map
 from geometry.planfile import load_plan
 
@@ -72,9 +71,10 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     p.add_argument("--plot", default=None, metavar="FILE",
                    help="write a PNG of the result (only with exactly one log)")
     a = p.parse_args(argv)
-    a.shadowing_db = _number("--shadowing-db", a.shadowing_db, strict=False)
-    a.shadowing_corr = _number("--shadowing-corr", a.shadowing_corr, strict=True)
-    a.level_drop_db = _number("--level-drop-db", a.level_drop_db, strict=True, inf_ok=True)
+    a.shadowing_db = parse_number("--shadowing-db", a.shadowing_db, low=0.0)
+    a.shadowing_corr = parse_number("--shadowing-corr", a.shadowing_corr, low=0.0, strict=True)
+    a.level_drop_db = parse_number("--level-drop-db", a.level_drop_db, low=0.0, strict=True,
+                                   allow_inf=True)
     if a.estimator not in ESTIMATORS:
         raise InputError("--estimator", "", "paper or robust", describe(a.estimator))
     if a.plot is not None:
@@ -88,20 +88,6 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
             raise InputError("--plot", "", "a file in an existing folder",
                              f"no folder {out.parent}")
     return a
-
-
-def _number(flag: str, text: str, *, strict: bool, inf_ok: bool = False) -> float:
-    """A number > 0 (``strict``) or >= 0 from the command line, finite unless ``inf_ok``."""
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    finite = math.isfinite(value) or (inf_ok and value == math.inf)
-    if not (finite and (value > 0 if strict else value >= 0)):
-        expected = (f"a {'number' if inf_ok else 'finite number'} {'>' if strict else '>='} 0"
-                    + (" (inf: no check)" if inf_ok else ""))
-        raise InputError(flag, "", expected, describe(text))
-    return value
 
 
 def _fmt(v: float | None, digits: int = 3) -> str:

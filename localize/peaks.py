@@ -219,14 +219,13 @@ from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Sequence
-from numbers import Real as numbers_Real
 from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
 from scipy.optimize import least_squares
 
-from geometry.errors import InputError, describe
+from geometry.errors import InputError, describe, real_number
 from geometry.observations import angular_spread
 from geometry.sensing import DEFAULT_DIRECTIONAL_GAIN_DBI
 
@@ -682,29 +681,19 @@ class PeakOptions:
 
     def __post_init__(self) -> None:
         # (field, lowest value, lowest excluded, infinity allowed)
-        numbers = (("noise_db", 0.0, True, False), ("gain_dbi", 0.0, True, False),
-                   ("z_min", 0.0, False, False), ("sigma_floor_m", 0.0, False, False),
-                   ("turn_range_m", 0.0, True, False), ("min_lr", 0.0, False, False),
-                   ("sidelobe_margin_db", 0.0, False, False),
-                   ("level_drop_db", 0.0, True, True), ("shadowing_db", 0.0, False, False),
-                   ("shadowing_corr_m", 0.0, True, False))
-        for name, low, strict, inf_ok in numbers:
-            value = getattr(self, name)
-            ok = isinstance(value, numbers_Real) and not isinstance(value, (bool, np.bool_))
-            if ok:
-                v = float(value)
-                ok = (not math.isnan(v) and (inf_ok or math.isfinite(v))
-                      and (v > low if strict else v >= low))
-            if not ok:
-                expected = (f"a number {'>' if strict else '>='} {low:g}"
-                            + (" (inf: no check)" if inf_ok else ", finite"))
-                raise InputError("options", name, expected, describe(value))
-            object.__setattr__(self, name, float(value))
-        lw = self.lobe_window
-        if not (isinstance(lw, numbers_Real) and not isinstance(lw, (bool, np.bool_))
-                and 0.0 < float(lw) < 1.0):
-            raise InputError("options", "lobe_window", "a number in (0, 1)", describe(lw))
-        object.__setattr__(self, "lobe_window", float(lw))
+        checks = (("noise_db", 0.0, True, False), ("gain_dbi", 0.0, True, False),
+                  ("z_min", 0.0, False, False), ("sigma_floor_m", 0.0, False, False),
+                  ("turn_range_m", 0.0, True, False), ("min_lr", 0.0, False, False),
+                  ("sidelobe_margin_db", 0.0, False, False),
+                  ("level_drop_db", 0.0, True, True), ("shadowing_db", 0.0, False, False),
+                  ("shadowing_corr_m", 0.0, True, False))
+        for name, low, strict, allow_inf in checks:
+            object.__setattr__(self, name, real_number("options", name, getattr(self, name),
+                                                       low=low, strict=strict,
+                                                       allow_inf=allow_inf))
+        object.__setattr__(self, "lobe_window",
+                           real_number("options", "lobe_window", self.lobe_window, low=0.0,
+                                       strict=True, high=1.0))
         mr = self.min_readings
         if isinstance(mr, (bool, np.bool_)) or not isinstance(mr, (int, np.integer)) or mr < 1:
             raise InputError("options", "min_readings", "an integer >= 1", describe(mr))

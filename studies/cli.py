@@ -24,7 +24,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from geometry.errors import InputError, cli_errors, describe
+from geometry.errors import InputError, cli_errors, describe, parse_number
 from geometry.planfile import load_plan
 
 from .simulate import Emitter, SimOptions, simulate_log, write_log
@@ -41,25 +41,7 @@ class _Parser(argparse.ArgumentParser):
                          " ".join(message.split()))
 
 
-def _number(name: str, text: str, *, low: float | None = None, strict: bool = False,
-            high: float | None = None) -> float:
-    words = "a finite number"
-    if low is not None:
-        words += f" {'>' if strict else '>='} {low:g}"
-    if high is not None:
-        words += f" and < {high:g}"
-    try:
-        v = float(text)
-    except ValueError:
-        raise InputError(name, "", words, describe(text)) from None
-    bad = not math.isfinite(v)
-    if not bad and low is not None:
-        bad = v <= low if strict else v < low
-    if not bad and high is not None:
-        bad = v >= high
-    if bad:
-        raise InputError(name, "", words, describe(text))
-    return v
+
 
 
 def _integer(name: str, text: str, *, minimum: int) -> int:
@@ -135,20 +117,21 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _run_simulate(a: argparse.Namespace) -> int:
     ex, ey = _emitter_xy(a.emitter)
-    pt = _number("--pt", a.pt)
-    freq = _number("--freq", a.freq, low=0.0, strict=True)
+    pt = parse_number("--pt", a.pt)
+    freq = parse_number("--freq", a.freq, low=0.0, strict=True)
     options = SimOptions(
-        noise_sigma_db=_number("--sigma", a.sigma, low=0.0),
-        sensitivity_dbm=_number("--sensitivity", a.sensitivity),
-        shadowing_db=_number("--shadowing", a.shadowing, low=0.0),
-        shadowing_corr_m=_number("--shadowing-corr", a.shadowing_corr, low=0.0, strict=True),
-        dropout=_number("--dropout", a.dropout, low=0.0, high=1.0),
-        pose_noise_m=_number("--pose-noise", a.pose_noise, low=0.0),
-        heading_noise_rad=_number("--heading-noise", a.heading_noise, low=0.0),
+        noise_sigma_db=parse_number("--sigma", a.sigma, low=0.0),
+        sensitivity_dbm=parse_number("--sensitivity", a.sensitivity),
+        shadowing_db=parse_number("--shadowing", a.shadowing, low=0.0),
+        shadowing_corr_m=parse_number("--shadowing-corr", a.shadowing_corr, low=0.0,
+                                      strict=True),
+        dropout=parse_number("--dropout", a.dropout, low=0.0, high=1.0),
+        pose_noise_m=parse_number("--pose-noise", a.pose_noise, low=0.0),
+        heading_noise_rad=parse_number("--heading-noise", a.heading_noise, low=0.0),
         laps=_integer("--laps", a.laps, minimum=1),
-        edge_step_m=_number("--edge-step", a.edge_step, low=0.0, strict=True),
-        turn_step_rad=math.radians(_number("--turn-step-deg", a.turn_step_deg, low=0.0,
-                                           strict=True)),
+        edge_step_m=parse_number("--edge-step", a.edge_step, low=0.0, strict=True),
+        turn_step_rad=math.radians(parse_number("--turn-step-deg", a.turn_step_deg,
+                                                low=0.0, strict=True)),
     )
     seed = _integer("--seed", a.seed, minimum=0)
     out = Path(a.out)
@@ -217,7 +200,7 @@ def _paper_weights(items: Sequence[str]) -> dict[str, tuple[float, ...]]:
         parts = values.split(",")
         if len(parts) != 4:
             raise InputError("--weights", config, "four numbers w1,w2,w3,w4", describe(values))
-        out[config] = tuple(_number("--weights", v.strip(), low=0.0) for v in parts)
+        out[config] = tuple(parse_number("--weights", v.strip(), low=0.0) for v in parts)
     return out
 
 

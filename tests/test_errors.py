@@ -5,9 +5,10 @@ from __future__ import annotations
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
-from geometry.errors import InputError, MapError, cli_errors
+from geometry.errors import InputError, MapError, cli_errors, parse_number, real_number
 
 SCRIPT = """
 import sys
@@ -56,3 +57,18 @@ def test_error_message_names_source_field_expected_found():
     err = MapError("m.yaml", "boundary[3]", "a finite number", "nan")
     assert isinstance(err, InputError) and isinstance(err, ValueError)
     assert str(err) == "m.yaml: boundary[3]: expected a finite number, found nan"
+
+
+def test_real_number_accepts_real_numbers_within_bounds_only():
+    assert real_number("s", "f", np.float32(0.5), low=0.0) == pytest.approx(0.5, abs=1e-7)
+    assert type(real_number("s", "f", np.int64(3))) is float
+    assert real_number("s", "f", float("inf"), low=0.0, allow_inf=True) == float("inf")
+    for bad, kw in [(True, {}), ("1", {}), (float("nan"), {}), (float("inf"), {}),
+                    (0.0, {"low": 0.0, "strict": True}), (-1.0, {"low": 0.0}),
+                    (1.0, {"high": 1.0}), (float("-inf"), {"low": 0.0, "allow_inf": True})]:
+        with pytest.raises(InputError) as info:
+            real_number("options", "knob", bad, **kw)
+        assert info.value.field == "knob" and "\n" not in str(info.value)
+    assert parse_number("--x", "2.5", low=0.0) == 2.5
+    with pytest.raises(InputError, match="--x.*'loud'"):
+        parse_number("--x", "loud")
