@@ -24,7 +24,7 @@ from geometry import Patrol, Sensing, coverage, map_from_polygons
 from geometry.planfile import load_plan
 from localize.logs import RssLog
 from localize.pipeline import localize
-from localize.solve import paper_estimate
+from localize.solve import line_rows, paper_estimate
 from objectives import metrics
 from planner.plan import Plan, write_plan
 from studies.simulate import Emitter, SimOptions, simulate_log
@@ -50,13 +50,6 @@ def _points_in(region, rng: np.random.Generator, n: int) -> list[np.ndarray]:
 
 def _error(estimate, p: np.ndarray) -> float:
     return math.hypot(estimate.x - p[0], estimate.y - p[1]) if estimate.success else math.inf
-
-
-def _miss(line, p: np.ndarray) -> float:
-    """Perpendicular distance from p to the line."""
-    ux, uy = math.cos(line.direction), math.sin(line.direction)
-    dx, dy = p[0] - line.point[0], p[1] - line.point[1]
-    return abs(dx * uy - dy * ux)
 
 
 def _summary(errs: list[float]) -> str:
@@ -94,7 +87,8 @@ def main() -> None:
                     if est == "paper" and antenna == "directional":
                         for kind in alone:
                             mine = [ln for ln in located.lines if ln.kind == kind]
-                            by_kind[kind].extend(_miss(ln, p) for ln in mine)
+                            a, b = line_rows(mine)  # |a·p − b|: distance from p
+                            by_kind[kind].extend(np.abs(a @ p - b).tolist())
                             alone[kind].append(_error(paper_estimate(mine, pf.world), p))
                 print(f"{antenna:11s} robot {k} {est:6s}  {_summary(errs)}")
         for kind in by_kind if antenna == "directional" else ():
