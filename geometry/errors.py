@@ -1,4 +1,4 @@
-"""The toolkit's exception types, and the one place that turns them into exit status 2.
+"""The toolkit's exception types, and the one check of a real-number field.
 
 Every error a user can cause by a bad file or argument is a subclass of
 :class:`InputError` (itself a :class:`ValueError`).  Its message is one line
@@ -8,11 +8,8 @@ what was found, so the commands can print it as it is.
 
 from __future__ import annotations
 
-import functools
 import math
 import numbers
-import sys
-from collections.abc import Callable
 from typing import Any
 
 __all__ = [
@@ -22,8 +19,6 @@ __all__ = [
     "SensingError",
     "describe",
     "real_number",
-    "parse_number",
-    "cli_errors",
 ]
 
 
@@ -104,37 +99,3 @@ def real_number(source: str, field: str, value: Any, *, low: float | None = None
     if not ok:
         raise InputError(source, field, words, describe(value if shown is None else shown))
     return v
-
-
-def parse_number(flag: str, text: str, **bounds: Any) -> float:
-    """A command-line number: ``text`` parsed as a float and checked by
-    :func:`real_number` (same keywords), the text itself shown when it is rejected."""
-    try:
-        value: Any = float(text)
-    except (TypeError, ValueError):
-        value = None  # not a number at all: rejected, shown as typed
-    return real_number(flag, "", value, shown=text, **bounds)
-
-
-def cli_errors(main: Callable[..., int | None]) -> Callable[..., int]:
-    """Wrap a command's ``main`` so bad input ends as one stderr line and exit 2.
-
-    ``InputError`` becomes ``"<prog>: <message>"`` with status 2; a keyboard
-    interrupt becomes status 130.  Anything else propagates (status 1 with
-    a traceback, since it is a bug rather than bad input).
-    """
-
-    @functools.wraps(main)
-    def wrapper(*args: Any, **kwargs: Any) -> int:
-        prog = getattr(main, "__module__", "command").split(".")[0]
-        try:
-            status = main(*args, **kwargs)
-        except InputError as exc:
-            print(f"{prog}: error: {exc}", file=sys.stderr)
-            return 2
-        except KeyboardInterrupt:
-            print(f"{prog}: interrupted", file=sys.stderr)
-            return 130
-        return 0 if status is None else int(status)
-
-    return wrapper

@@ -29,7 +29,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from geometry.errors import InputError, cli_errors, describe, parse_number
+from geometry.commandline import cli_errors, parse_number
+from geometry.errors import InputError, describe
 from geometry.maps import load_map
 from geometry.planfile import load_plan
 
@@ -141,9 +142,7 @@ def _main(argv: Sequence[str] | None = None) -> int:
     return 0
 
 
-# cli_errors names the command by the function's module; keep it "localize" under -m too.
-_main.__module__ = "localize.cli"
-main = cli_errors(_main)
+main = cli_errors(PROG)(_main)
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -15,7 +15,8 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from geometry import Sensing, load_map
-from geometry.errors import InputError, cli_errors, describe
+from geometry.commandline import cli_errors
+from geometry.errors import InputError, describe
 from geometry.maps import PAPER_MAP
 from geometry.sensing import parse_shapes
 
@@ -155,7 +156,7 @@ def _table(plan: Any) -> str:
     return "\n".join(lines)
 
 
-@cli_errors
+@cli_errors("plan-routes")
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``plan-routes``."""
     args = parse_args(argv)

@@ -24,7 +24,8 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any, NoReturn
 
-from geometry.errors import InputError, cli_errors, describe, parse_number
+from geometry.commandline import cli_errors, parse_number
+from geometry.errors import InputError, describe
 from geometry.planfile import load_plan
 
 from .simulate import Emitter, SimOptions, simulate_log, write_log
@@ -434,9 +435,7 @@ def _main(argv: Sequence[str] | None = None) -> int:
     return run(args)
 
 
-# cli_errors prefixes each message with the function's module name; make it the command.
-_main.__module__ = PROG
-main = cli_errors(_main)
+main = cli_errors(PROG)(_main)
 main.__doc__ = "Entry point of ``run-study``."
 
 

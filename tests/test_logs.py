@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from geometry import Patrol, Sensing, map_from_polygons
-from geometry.errors import InputError, cli_errors
+from geometry.commandline import cli_errors
+from geometry.errors import InputError
 from geometry.planfile import PlanFile
 from localize.logs import LOG_COLUMNS, RssLog, read_log
 from studies.simulate import LOG_COLUMNS as SIM_COLUMNS
@@ -231,10 +232,10 @@ def test_missing_file_and_directory(tmp_path) -> None:
 
 
 def test_bad_log_is_one_line_and_exit_2(tmp_path, capsys) -> None:
-    """What a command does with it (geometry.errors.cli_errors): one stderr line, status 2."""
+    """What a command does with it (geometry.commandline.cli_errors): one stderr line, status 2."""
     path = write(tmp_path, lines(GOOD[0], "r1,0.0,1.0,2.0,0.5,a1,-0.5,inf"))
 
-    @cli_errors
+    @cli_errors("localize-emitter")
     def main() -> int:
         read_log(path)
         return 0

@@ -1,0 +1,174 @@
+"""What every command shares: its parser, its number checks and its error translation.
+
+The three commands (``plan-routes``, ``localize-emitter``, ``run-study``) are thin
+translators.  Library code raises :class:`~geometry.errors.InputError` naming its own
+keyword (``InputError("DesignOptions", "refine", ...)``); a command maps those keywords to
+its flags with :func:`cli_errors`, so the user reads ``plan-routes: --refine: expected ...``.
+
+This module lives in ``geometry`` only because ``geometry`` is the one package every
+command may import (the import rule leaves no other common home); it imports nothing
+from the rest of ``geometry``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import functools
+import signal
+import sys
+from collections.abc import Callable, Mapping
+from typing import Any, NoReturn
+
+from .errors import InputError, describe, real_number
+
+__all__ = [
+    "cli_errors",
+    "ignore_interrupts",
+    "make_parser",
+    "parse_int",
+    "parse_number",
+    "parse_numbers",
+]
+
+
+class _OneLineParser(argparse.ArgumentParser):
+    """argparse prints its usage plus the error; the command contract is one line."""
+
+    def error(self, message: str) -> NoReturn:
+        raise InputError(self.prog.split()[0], "arguments", "valid arguments (see --help)",
+                         message)
+
+
+def make_parser(prog: str, description: str, **kwargs: Any) -> argparse.ArgumentParser:
+    """An ``argparse`` parser whose errors are :class:`InputError` (one line, exit 2).
+
+    Sub-parsers made from it with ``add_subparsers(parser_class=type(parser))`` behave
+    the same way.
+    """
+    return _OneLineParser(prog=prog, description=description, **kwargs)
+
+
+def parse_number(flag: str, text: str, **bounds: Any) -> float:
+    """A command-line number: ``text`` as a float, checked by
+    :func:`~geometry.errors.real_number` (same keywords); the text itself is shown when it
+    is rejected.
+
+    Examples
+    --------
+    >>> parse_number("--speed", "0.5", low=0.0, strict=True)
+    0.5
+    >>> parse_number("--speed", "fast", low=0.0)
+    Traceback (most recent call last):
+    ...
+    geometry.errors.InputError: --speed: expected a finite number >= 0, found 'fast'
+    """
+    try:
+        value: Any = float(text)
+    except (TypeError, ValueError):
+        value = None  # not a number at all: rejected, shown as typed
+    return real_number(flag, "", value, shown=text, **bounds)
+
+
+def parse_numbers(flag: str, text: str, count: int, *, names: tuple[str, ...] | None = None,
+                  **bounds: Any) -> tuple[float, ...]:
+    """``count`` comma-separated numbers, each checked by :func:`parse_number`'s rule.
+
+    The error names the item (``names[k]``, or ``[k]``) that is wrong.
+
+    Examples
+    --------
+    >>> parse_numbers("--weights", "2,1,1,0.25", 4, low=0.0)
+    (2.0, 1.0, 1.0, 0.25)
+    """
+    parts = [p.strip() for p in str(text).split(",")]
+    if len(parts) != count:
+        raise InputError(flag, "", f"{count} comma-separated numbers", describe(text))
+    out = []
+    for k, part in enumerate(parts):
+        try:
+            value: Any = float(part)
+        except ValueError:
+            value = None
+        field = names[k] if names else f"[{k}]"
+        out.append(real_number(flag, field, value, shown=part, **bounds))
+    return tuple(out)
+
+
+def parse_int(flag: str, text: str, *, minimum: int | None = None,
+              maximum: int | None = None) -> int:
+    """A command-line integer (base 10) within ``[minimum, maximum]``.
+
+    Examples
+    --------
+    >>> parse_int("--workers", "2", minimum=1)
+    2
+    >>> parse_int("--workers", "0", minimum=1)
+    Traceback (most recent call last):
+    ...
+    geometry.errors.InputError: --workers: expected an integer >= 1, found '0'
+    """
+    words = "an integer"
+    if minimum is not None:
+        words += f" >= {minimum}"
+    if maximum is not None:
+        words += f" and <= {maximum}" if minimum is not None else f" <= {maximum}"
+    try:
+        value = int(str(text).strip(), 10)
+    except (TypeError, ValueError):
+        raise InputError(flag, "", words, describe(text)) from None
+    if (minimum is not None and value < minimum) or (maximum is not None and value > maximum):
+        raise InputError(flag, "", words, describe(text))
+    return value
+
+
+def _as_flag(exc: InputError, flags: Mapping[str, str]) -> str:
+    """The message of ``exc`` with a library keyword replaced by the command's flag.
+
+    ``flags`` maps ``"Source.field"`` or a bare ``"field"`` to a flag such as
+    ``"--refine"``; the qualified key wins.
+    """
+    key = f"{exc.source}.{exc.field}"
+    flag = flags.get(key) or flags.get(exc.field) if exc.field else None
+    if not flag:
+        return str(exc)
+    return f"{flag}: expected {exc.expected}, found {exc.found}"
+
+
+def ignore_interrupts() -> None:
+    """Make the calling (worker) process ignore Ctrl-C.
+
+    Pass it as a process pool's ``initializer``: the terminal sends SIGINT to the whole
+    process group, and the parent alone should answer it (one line, exit 130), not every
+    worker with a traceback of its own.
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def cli_errors(prog: str, flags: Mapping[str, str] | None = None
+               ) -> Callable[[Callable[..., int | None]], Callable[..., int]]:
+    """Decorate a command's ``main`` so it ends the way the command contract says.
+
+    - :class:`InputError` prints ``"<prog>: error: <message>"`` on stderr and returns 2, with
+      library keywords translated to flags through ``flags`` (see :func:`_as_flag`);
+    - Ctrl-C (``KeyboardInterrupt``), at any moment, prints ``"<prog>: interrupted"`` and
+      returns 130;
+    - anything else propagates: a bug, exit status 1 with its traceback.
+    """
+    table = dict(flags or {})
+
+    def decorate(main: Callable[..., int | None]) -> Callable[..., int]:
+        @functools.wraps(main)
+        def wrapper(*args: Any, **kwargs: Any) -> int:
+            try:
+                status = main(*args, **kwargs)
+            except InputError as exc:
+                print(f"{prog}: error: {_as_flag(exc, table)}", file=sys.stderr)
+                return 2
+            except KeyboardInterrupt:
+                print(f"{prog}: interrupted", file=sys.stderr)
+                return 130
+            return 0 if status is None else int(status)
+
+        return wrapper
+
+    return decorate
