@@ -83,6 +83,8 @@ def _intersection(a: np.ndarray, b: np.ndarray) -> np.ndarray:
 
 def _difference(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return _areal(np.asarray(shapely.difference(a, b, grid_size=_GRID), dtype=object))
+
+
 # Disc polygons for the turn-turn test: 4 * 64 chords keep the sagitta below 1e-4 of the radius.
 _DISC_QUAD_SEGS = 64
 
@@ -257,6 +259,24 @@ def observations(patrols: Sequence[Patrol], sensing: Sensing, *,
     -------
     Observations
         Entries grouped by shape; use ``robot`` to map back to the patrol order.
+
+    Examples
+    --------
+    An omni square gives one rectangle per edge, 2 S_R across and s long:
+
+    >>> from geometry import Patrol, Sensing
+    >>> square, omni = Patrol("sq", (0.0, 0.0), 0.0, 2.0), Sensing.default("omni")
+    >>> obs = observations([square], omni)
+    >>> len(obs), obs.kind.tolist()
+    (4, ['edge', 'edge', 'edge', 'edge'])
+    >>> round(obs.polygons[0].area / (2 * omni.range_m * 2.0), 9)
+    1.0
+
+    Two directional antennas give an edge and a turn each per vertex:
+
+    >>> obs = observations([square], Sensing.default("directional"))
+    >>> len(obs), int(obs.is_turn.sum()), sorted(set(obs.antenna.tolist()))
+    (16, 8, [0, 1])
     """
     if not (0.0 < arc_step <= math.pi / 4):
         raise SensingError("arc_step", "", "an angle in (0, π/4]", describe(arc_step))

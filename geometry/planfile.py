@@ -29,9 +29,10 @@ from typing import Any
 
 import numpy as np
 
-from .errors import InputError, MapError, ShapeError, describe
-from .maps import (Map, _native_kind, _NativeModel, _read_yaml_mapping, _validate,
-                   map_from_polygons)
+from .errors import InputError, ShapeError, describe
+from .maps import Map
+from .maps.native import native_from_data
+from .maps.reading import one_line_error, read_yaml_mapping
 from .sensing import DEFAULT_THETA_MIN, SHAPE_SIDES, Sensing
 from .shapes import Patrol
 
@@ -78,13 +79,9 @@ class PlanFile:
 # --------------------------------------------------------------------------- helpers
 
 
-def _one(text: Any) -> str:
-    return " ".join(str(text).split())
-
-
 def _err(source: str, field: str, expected: str, found: str, cls: type[InputError] = InputError
          ) -> InputError:
-    return cls(_one(source), _one(field), _one(expected), _one(found))
+    return one_line_error(source, field, expected, found, cls)
 
 
 def _is_number(value: Any) -> bool:
@@ -124,9 +121,9 @@ def _require(source: str, owner: dict[str, Any], prefix: str, key: str) -> Any:
 
 
 def _read_mapping(path: str | os.PathLike[str]) -> dict[str, Any]:
-    return _read_yaml_mapping(path, kind="plan",
-                              top="a plan.yaml mapping (version, map, sensing, robots)",
-                              cls=InputError)
+    return read_yaml_mapping(path, kind="plan",
+                             top="a plan.yaml mapping (version, map, sensing, robots)",
+                             cls=InputError)
 
 
 # --------------------------------------------------------------------------- sections
@@ -135,14 +132,7 @@ def _read_mapping(path: str | os.PathLike[str]) -> dict[str, Any]:
 def _map(source: str, data: dict[str, Any]) -> Map:
     raw = _mapping(source, "map", _require(source, data, "", "map"),
                    "a mapping with boundary and optional obstacles, geo_origin")
-    model = _validate(_NativeModel, raw, source, _native_kind, prefix="map")
-    origin = model.geo_origin.build() if model.geo_origin is not None else None
-    try:
-        return map_from_polygons(model.boundary, model.obstacles or (), geo_origin=origin,
-                                 source=source)
-    except MapError as exc:
-        field = f"map.{exc.field}" if exc.field else "map"
-        raise _err(exc.source, field, exc.expected, exc.found, MapError) from None
+    return native_from_data(raw, source, prefix="map")
 
 
 def _sensing(source: str, data: dict[str, Any]) -> Sensing:

@@ -57,22 +57,34 @@ _BOUND_FACTOR: dict[tuple[str, str], float] = {
 }
 
 
-def parse_shapes(text: str, *, source: str = "--shapes") -> tuple[str, ...]:
+def parse_shapes(shapes: str) -> tuple[str, ...]:
     """A comma-separated list of patrol shape names, one per robot (``tri,tri,sq,hex``).
 
-    Shared by ``plan-routes`` and ``run-study sweep`` so that both read ``--shapes`` alike.
+    The commands' ``--shapes`` option is read by this function, so its errors name the
+    keyword ``parse_shapes`` / ``shapes``, which the commands map to their flag.
 
     Raises
     ------
     InputError
-        Empty items, or a name other than tri, sq, hex (the field names the item).
+        Empty items, or a name other than tri, sq, hex (the expectation names the item).
+
+    Examples
+    --------
+    >>> parse_shapes("tri, tri,sq,hex")
+    ('tri', 'tri', 'sq', 'hex')
+    >>> parse_shapes("sq,oct")
+    Traceback (most recent call last):
+    ...
+    geometry.errors.InputError: parse_shapes: shapes: expected item 2 to be one of tri, sq, hex, found 'oct'
     """
-    parts = [p.strip() for p in text.split(",")]
-    if not text.strip() or any(not p for p in parts):
-        raise InputError(source, "", "a comma-separated list of tri, sq, hex", describe(text))
+    parts = [p.strip() for p in shapes.split(",")]
+    if not shapes.strip() or any(not p for p in parts):
+        raise InputError("parse_shapes", "shapes", "a comma-separated list of tri, sq, hex",
+                         describe(shapes))
     for k, p in enumerate(parts):
         if p not in SHAPE_SIDES:
-            raise InputError(source, f"item {k + 1}", "one of tri, sq, hex", describe(p))
+            raise InputError("parse_shapes", "shapes", f"item {k + 1} to be one of tri, sq, hex",
+                             describe(p))
     return tuple(parts)
 
 
@@ -176,7 +188,32 @@ class Sensing:
     def default(cls, antenna: Antenna = "omni", *, gain_dbi: float | None = None,
                 threshold_dbm: float = DEFAULT_THRESHOLD_DBM,
                 range_m: float | None = None, theta_min: float = DEFAULT_THETA_MIN) -> "Sensing":
-        """Sensing with the range derived from the reference emitter (25 dBm, 1.4 GHz)."""
+        """Sensing with the range derived from the reference emitter (25 dBm, 1.4 GHz).
+
+        Parameters
+        ----------
+        antenna
+            ``"omni"`` or ``"directional"``.
+        gain_dbi
+            Peak gain of each antenna; default 0 for omni, 8 dBi for directional.
+        threshold_dbm
+            Received-power threshold that defines the range.
+        range_m
+            The sensing range S_R; default :func:`sensing_range` of the gain and threshold.
+        theta_min
+            Independence angle, radians (default 15°).
+
+        Examples
+        --------
+        >>> omni = Sensing.default("omni")
+        >>> round(omni.range_m, 2), omni.gain_dbi
+        (9.58, 0.0)
+        >>> directional = Sensing.default("directional")
+        >>> round(directional.range_m, 2), directional.gain_dbi
+        (24.07, 8.0)
+        >>> round(Sensing.default("omni", range_m=5.0).range_m, 2)
+        5.0
+        """
         _check_antenna(antenna)
         if gain_dbi is None:
             gain_dbi = DEFAULT_DIRECTIONAL_GAIN_DBI if antenna == "directional" else 0.0

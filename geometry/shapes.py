@@ -42,6 +42,15 @@ def patrol_vertices(n: int, centroid: np.ndarray, rotation: np.ndarray | float,
     -------
     ndarray
         (..., n, 2) vertices; vertex 0 first, clockwise.
+
+    Examples
+    --------
+    The unit-circumradius triangle: at ω = 0 edge 0 is the top edge, running east.
+
+    >>> patrol_vertices(3, np.zeros(2), 0.0, 3 ** 0.5).round(6).tolist()
+    [[-0.866025, 0.5], [0.866025, 0.5], [0.0, -1.0]]
+    >>> patrol_vertices(4, np.array([[0.0, 0.0], [5.0, 5.0]]), 0.0, 2.0).shape  # two squares
+    (2, 4, 2)
     """
     centroid = np.asarray(centroid, dtype=float)
     rotation = np.asarray(rotation, dtype=float)[..., None]
@@ -68,6 +77,16 @@ class Patrol:
         ω, radians, counter-clockwise.
     edge_length
         s, metres, > 0.
+
+    Examples
+    --------
+    A 2 m square centred on the origin, driven clockwise from its top-left corner:
+
+    >>> sq = Patrol("sq", (0.0, 0.0), 0.0, 2.0)
+    >>> sq.waypoints.round(12).tolist()
+    [[-1.0, 1.0], [1.0, 1.0], [1.0, -1.0], [-1.0, -1.0]]
+    >>> sq.n, round(sq.route.length, 9), round(sq.polygon.area, 9)
+    (4, 8.0, 4.0)
     """
 
     shape: str
