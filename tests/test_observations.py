@@ -206,6 +206,7 @@ def test_omni_areas_invariant_under_rigid_motion(spec, angle, dx, dy):
     assert moved.symmetric_difference(b.joint).area <= 1e-5 * max(1.0, a.joint.area)
 
 
+@pytest.mark.slow
 @settings(max_examples=12, deadline=None)
 @given(spec=swarm_strategy.filter(lambda s: len(s) <= 2), angle=st.floats(-math.pi, math.pi),
        dx=st.floats(-200, 200), dy=st.floats(-200, 200))
@@ -219,6 +220,7 @@ def test_directional_areas_invariant_under_rigid_motion(spec, angle, dx, dy):
     assert b.joint.area == pytest.approx(a.joint.area, rel=2e-4, abs=1e-3)
 
 
+@pytest.mark.slow
 @settings(max_examples=25, deadline=None)
 @given(spec=swarm_strategy)
 def test_containment_holds_for_random_swarms(spec):

@@ -224,7 +224,7 @@ BAD = [
     (["--grid", "w1=1", "--trials", "0"], "--trials"),
     (["--grid", "w1=1", "--seeds", "0"], "--seeds"),
     (["--grid", "w1=1", "--workers", "0"], "--workers"),
-    (["--grid", "w1=1", "--shapes", "sq,oct"], "--shapes: item 2"),
+    (["--grid", "w1=1", "--shapes", "sq,oct"], "--shapes: expected item 2 to be one of tri, sq, hex"),
     (["--grid", "w1=1", "--scheduler", "localhost:8786"], "--scheduler"),
 ]
 
