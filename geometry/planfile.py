@@ -1,9 +1,9 @@
-"""Reading ``plan.yaml``: the map, sensing model and patrols a plan file describes.
+"""The plan-file reader: the map, sensing model and patrols a ``plan.yaml`` describes.
 
-``plan.yaml`` is written by ``plan-routes`` (:func:`planner.plan.write_plan`) and read by the
-localizer and the validation simulator.  The reader lives here, in ``geometry``, because
-``localize`` and ``studies`` both need it and neither may import the other (nor does
-``localize`` import ``planner``).
+This module only reads plans; the writer is in ``planner`` (:func:`planner.plan.write_plan`,
+used by ``plan-routes``).  The reader lives in ``geometry`` because ``localize`` reads
+plans and may import only ``geometry`` (and ``studies``' simulator reads them too).  The
+file contract is in ``docs/contracts.md``.
 
 Only the fields the readers need are validated; the rest (``objective``, ``generator``,
 ``seed``, ``search``) is ignored, so later additions to the writer do not break old

@@ -110,8 +110,17 @@ def sensing_range(
 ) -> float:
     """Distance at which the reference emitter's power at boresight falls to the threshold.
 
-    ``S_R = λ/(4π) · 10^((Pt + Gr_peak − threshold)/20)`` with ``λ = c/f``: 9.58 m
-    for an omni receiver and 24.07 m for an 8 dBi antenna at the defaults.
+    Notes
+    -----
+    The Friis free-space range ``S_R = λ/(4π) · 10^((Pt + Gr_peak − threshold)/20)`` with
+    ``λ = c/f``.
+
+    Examples
+    --------
+    An omni receiver and an 8 dBi antenna, at the reference emitter and threshold:
+
+    >>> round(sensing_range(), 2), round(sensing_range(gain_dbi=8.0), 2)
+    (9.58, 24.07)
     """
     for name, value in (("pt_dbm", pt_dbm), ("freq_hz", freq_hz), ("gain_dbi", gain_dbi),
                         ("threshold_dbm", threshold_dbm)):

@@ -143,7 +143,7 @@ def test_ros_free_space_matches_pixel_union(tmp_path: Path, seed: int) -> None:
     assert rebuilt.area == pytest.approx(m.area, rel=1e-9)
 
 
-@pytest.mark.slow  # a 1000 x 1000 image: 2 s on an idle machine, up to 6 s on a busy one
+@pytest.mark.slow  # a 1000 x 1000 raster; timings in docs/notes-geometry.md
 def test_ros_large_image_is_fast(tmp_path: Path) -> None:
     rng = np.random.default_rng(7)
     pixels = np.full((1000, 1000), 254, dtype=np.uint8)

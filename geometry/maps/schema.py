@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import difflib
 from collections.abc import Callable, Sequence
-from typing import Annotated, Any
+from typing import Annotated, Any, TypeVar
 
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError, field_validator
 
@@ -32,6 +32,8 @@ __all__ = [
     "ros_kind",
     "validate",
 ]
+
+_M = TypeVar("_M", bound=BaseModel)
 
 #: What a location holds, in words, for an error message (None: let the error type say).
 Kind = Callable[[tuple[Any, ...]], str | None]
@@ -133,7 +135,7 @@ def _validation_error(errors: list[Any], source: str, model: type[BaseModel] | N
     return one_line_error(source, field, msg[:1].lower() + msg[1:], describe(value))
 
 
-def validate(model: type[BaseModel], data: Any, source: str, kind: Kind, prefix: str = "") -> Any:
+def validate(model: type[_M], data: Any, source: str, kind: Kind, prefix: str = "") -> _M:
     """``data`` validated by ``model``, or the one MapError that says what is wrong.
 
     ``kind`` words what belongs at a location; ``prefix`` is put before every field name
