@@ -56,6 +56,7 @@ class Observations:
 
     @property
     def is_turn(self) -> np.ndarray:
+        """(m,) True where the entry is a turn."""
         return self.kind == "turn"
 
     def of_robot(self, r: int) -> np.ndarray:
