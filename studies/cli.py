@@ -4,55 +4,87 @@ Subcommands:
 
 - ``simulate``: drive every robot of a ``plan.yaml`` around its patrol and write the RSS log
   (the contract CSV) one emitter would give, with optional shadowing, dropouts, pose noise
-  and several laps (:mod:`studies.simulate`).
+  and several laps (:mod:`studies.sim.simulate`);
+- ``paper``: the paper reproduction of ``docs/protocol.md`` (:mod:`studies.paper`);
+- ``sweep``: studies of the objective's weights w1–w4 (:mod:`studies.sweep`).
 
-- ``paper``: the paper reproduction of ../shared/PROTOCOL.md (issue 5).
-- ``sweep``: studies of the objective's weights w1–w4 (issue 6).
-
-Every argument is checked before any work starts;
-bad input ends as one stderr line naming the argument or file and what was expected, exit
-status 2, nothing written.
+Every argument is checked before any work starts; bad input ends as one stderr line naming
+the argument or file and what was expected, exit status 2, nothing written.  Ctrl-C ends
+as one line, exit status 130.
 """
 
 from __future__ import annotations
 
 import argparse
 import math
+import os
 import re
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import Any
 
-from geometry.commandline import cli_errors, parse_number
+from tqdm import tqdm
+
+from geometry import Sensing, load_map
+from geometry.commandline import cli_errors, make_parser, parse_int, parse_number
 from geometry.errors import InputError, describe
+from geometry.maps import PAPER_MAP
 from geometry.planfile import load_plan
+from geometry.sensing import parse_shapes
+from planner.design import check_fits, default_maxiter
 
-from .simulate import Emitter, SimOptions, simulate_log, write_log
+from .paper import (CONFIG_NAMES, FIGURE_NAMES, REPORT_NAME, RESULTS_NAME, Budgets, PaperStudy,
+                    StageProgress, run_paper_study)
+from .runner import TaskProgress, connect_scheduler
+from .sim import Emitter, SimOptions, simulate_log, write_log
+from .sweep import (CSV_NAME, MAX_WEIGHT_VECTORS, SweepRow, SweepSpec, best_row, format_row,
+                    open_store, parse_grid, run_sweep, sample_weights, stored_rows,
+                    write_sweep_csv)
+from .sweep import REPORT_NAME as SWEEP_REPORT_NAME
+from .sweep.report import summarize, write_report
 
-__all__ = ["main", "build_parser"]
+__all__ = ["FLAGS", "LOCATED", "PROG", "build_parser", "main"]
 
 PROG = "run-study"
 
+#: Library keywords (``"Class.keyword"`` or ``"function.keyword"``) and the flags that give
+#: them.  The parser's own errors name ``run-study``'s ``arguments``: they keep that word.
+FLAGS = {
+    "run-study.arguments": "arguments",
+    # simulate
+    "Emitter.x": "--emitter", "Emitter.y": "--emitter", "Emitter.pt_dbm": "--pt",
+    "Emitter.freq_hz": "--freq",
+    "SimOptions.noise_sigma_db": "--sigma", "SimOptions.sensitivity_dbm": "--sensitivity",
+    "SimOptions.shadowing_db": "--shadowing", "SimOptions.shadowing_corr_m": "--shadowing-corr",
+    "SimOptions.dropout": "--dropout", "SimOptions.pose_noise_m": "--pose-noise",
+    "SimOptions.heading_noise_rad": "--heading-noise", "SimOptions.laps": "--laps",
+    "SimOptions.edge_step_m": "--edge-step", "simulate_log.rng": "--seed",
+    # paper
+    "PaperStudy.trials": "--trials", "PaperStudy.seed": "--seed",
+    "Budgets.maxiter_omni": "--maxiter-omni",
+    "Budgets.maxiter_directional": "--maxiter-directional", "Budgets.popsize": "--popsize",
+    "Budgets.refine_points": "--refine-points", "Budgets.refine_maxiter": "--refine-maxiter",
+    "run_paper_study.workers": "--workers", "check_out.out": "--out",
+    # sweep
+    "SweepSpec.seeds": "--seeds", "SweepSpec.trials": "--trials",
+    "SweepSpec.maxiter": "--maxiter", "SweepSpec.popsize": "--popsize",
+    "sample_weights.n": "--samples", "open_store.out": "--out",
+    # both studies
+    "run_tasks.workers": "--workers", "connect_scheduler.address": "--scheduler",
+}
 
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> NoReturn:
-        # argparse prints usage plus the error; the contract is one line.
-        raise InputError("arguments", "", f"valid arguments for {self.prog} (see --help)",
-                         " ".join(message.split()))
-
-
-
-
-
-def _integer(name: str, text: str, *, minimum: int) -> int:
-    try:
-        v = int(text.strip(), 10)
-    except (AttributeError, ValueError):
-        raise InputError(name, "", f"an integer >= {minimum}", describe(text)) from None
-    if v < minimum:
-        raise InputError(name, "", f"an integer >= {minimum}", describe(text))
-    return v
+#: Error sources whose field is a place inside one flag's value (a part of ``--grid``, the
+#: store file in ``--out``, a configuration of ``--weights``, an item of ``--shapes``): the
+#: flag replaces the source and the field stays, since :func:`cli_errors` keeps only the
+#: flag of a keyword.
+LOCATED = {
+    "parse_grid": "--grid",
+    "ResultStore": "--out",
+    "PaperStudy.weights": "--weights",
+    "parse_shapes": "--shapes",
+    "check_fits": "--shapes",
+}
 
 
 def _emitter_xy(text: str) -> tuple[float, float]:
@@ -70,6 +102,20 @@ def _emitter_xy(text: str) -> tuple[float, float]:
         out.append(v)
     return out[0], out[1]
 
+
+def _workers(text: str | None) -> int:
+    """``--workers``: the CPU count by default."""
+    return (os.cpu_count() or 1) if text is None else parse_int("--workers", text, minimum=1)
+
+
+def _checked_out(text: str) -> Path:
+    out = Path(text)
+    if out.exists() and not out.is_dir():
+        raise InputError("--out", "", "a folder", f"a file at {out}")
+    return out
+
+
+# --- simulate ---------------------------------------------------------------------------
 
 def _add_simulate(sub: Any) -> None:
     p = sub.add_parser("simulate", help="write the RSS log of one emitter for a plan",
@@ -103,24 +149,8 @@ def _add_simulate(sub: Any) -> None:
     p.set_defaults(run=_run_simulate)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The ``run-study`` parser (its ``error`` raises InputError)."""
-    p = _Parser(prog=PROG, description="Validation studies of patrol plans: RF simulation "
-                "of RSS logs (simulate), the seed paper's reproduction (paper) and studies "
-                "of the objective's weights (sweep).")
-    sub = p.add_subparsers(dest="command", metavar="COMMAND", required=True,
-                           parser_class=_Parser)
-    _add_simulate(sub)
-    _add_paper(sub)
-    _add_sweep(sub)
-    return p
-
-
-def _run_simulate(a: argparse.Namespace) -> int:
-    ex, ey = _emitter_xy(a.emitter)
-    pt = parse_number("--pt", a.pt)
-    freq = parse_number("--freq", a.freq, low=0.0, strict=True)
-    options = SimOptions(
+def _sim_options(a: argparse.Namespace) -> SimOptions:
+    return SimOptions(
         noise_sigma_db=parse_number("--sigma", a.sigma, low=0.0),
         sensitivity_dbm=parse_number("--sensitivity", a.sensitivity),
         shadowing_db=parse_number("--shadowing", a.shadowing, low=0.0),
@@ -129,12 +159,19 @@ def _run_simulate(a: argparse.Namespace) -> int:
         dropout=parse_number("--dropout", a.dropout, low=0.0, high=1.0),
         pose_noise_m=parse_number("--pose-noise", a.pose_noise, low=0.0),
         heading_noise_rad=parse_number("--heading-noise", a.heading_noise, low=0.0),
-        laps=_integer("--laps", a.laps, minimum=1),
+        laps=parse_int("--laps", a.laps, minimum=1),
         edge_step_m=parse_number("--edge-step", a.edge_step, low=0.0, strict=True),
         turn_step_rad=math.radians(parse_number("--turn-step-deg", a.turn_step_deg,
                                                 low=0.0, strict=True)),
     )
-    seed = _integer("--seed", a.seed, minimum=0)
+
+
+def _run_simulate(a: argparse.Namespace) -> int:
+    ex, ey = _emitter_xy(a.emitter)
+    pt = parse_number("--pt", a.pt)
+    freq = parse_number("--freq", a.freq, low=0.0, strict=True)
+    options = _sim_options(a)
+    seed = parse_int("--seed", a.seed, minimum=0)
     out = Path(a.out)
     if out.is_dir():
         raise InputError("--out", "", "a CSV file path", f"a folder at {out}")
@@ -150,14 +187,11 @@ def _run_simulate(a: argparse.Namespace) -> int:
     return 0
 
 
-# --- paper (issue 5) -------------------------------------------------------------------
+# --- paper ------------------------------------------------------------------------------
 
 def _add_paper(sub: Any) -> None:
-    """Register ``run-study paper``."""
-    import os  # noqa: PLC0415 - imports of this section stay in it
-
     p = sub.add_parser(
-        "paper", help="reproduce the seed paper's study (../shared/PROTOCOL.md)",
+        "paper", help="reproduce the seed paper's study (docs/protocol.md)",
         description="Plan the protocol's 8 scenarios (DE, and DE + casadi from the same DE "
         "run), then simulate --trials emitters per scenario (the same emitters everywhere) "
         "and localize each log with the paper's and the robust estimator. Writes "
@@ -189,15 +223,13 @@ def _add_paper(sub: Any) -> None:
 
 
 def _paper_weights(items: Sequence[str]) -> dict[str, tuple[float, ...]]:
-    from .paper import DEFAULT_WEIGHTS  # noqa: PLC0415
-
     out: dict[str, tuple[float, ...]] = {}
     for item in items:
         config, sep, values = item.partition("=")
         config = ",".join(part.strip() for part in config.split(","))
-        if not sep or config not in DEFAULT_WEIGHTS:
+        if not sep or config not in CONFIG_NAMES:
             raise InputError("--weights", "", "CONFIG=W1,W2,W3,W4 with CONFIG one of "
-                             + ", ".join(DEFAULT_WEIGHTS), describe(item))
+                             + ", ".join(CONFIG_NAMES), describe(item))
         parts = values.split(",")
         if len(parts) != 4:
             raise InputError("--weights", config, "four numbers w1,w2,w3,w4", describe(values))
@@ -205,60 +237,64 @@ def _paper_weights(items: Sequence[str]) -> dict[str, tuple[float, ...]]:
     return out
 
 
-def _run_paper(a: argparse.Namespace) -> int:
-    import os  # noqa: PLC0415
-
-    from .execute import connect_scheduler  # noqa: PLC0415
-    from .paper import (FIGURE_NAMES, REPORT_NAME, RESULTS_NAME, Budgets,  # noqa: PLC0415
-                        PaperStudy, StageProgress, run_paper_study)
-
-    trials = _integer("--trials", a.trials, minimum=1)
-    seed = _integer("--seed", a.seed, minimum=0)
-    workers = (os.cpu_count() or 1) if a.workers is None else _integer("--workers", a.workers,
-                                                                       minimum=1)
-    budgets = Budgets(maxiter_omni=_integer("--maxiter-omni", a.maxiter_omni, minimum=1),
-                      maxiter_directional=_integer("--maxiter-directional",
-                                                   a.maxiter_directional, minimum=1),
-                      popsize=_integer("--popsize", a.popsize, minimum=5),
-                      refine_points=_integer("--refine-points", a.refine_points, minimum=1),
-                      refine_maxiter=_integer("--refine-maxiter", a.refine_maxiter, minimum=0))
+def _paper_args(a: argparse.Namespace) -> tuple[PaperStudy, int]:
+    """The study and the worker count; the first bad flag in this order is reported."""
+    trials = parse_int("--trials", a.trials, minimum=1)
+    seed = parse_int("--seed", a.seed, minimum=0)
+    workers = _workers(a.workers)
+    budgets = Budgets(maxiter_omni=parse_int("--maxiter-omni", a.maxiter_omni, minimum=1),
+                      maxiter_directional=parse_int("--maxiter-directional",
+                                                    a.maxiter_directional, minimum=1),
+                      popsize=parse_int("--popsize", a.popsize, minimum=5),
+                      refine_points=parse_int("--refine-points", a.refine_points, minimum=1),
+                      refine_maxiter=parse_int("--refine-maxiter", a.refine_maxiter, minimum=0))
     study = PaperStudy(trials=trials, seed=seed, weights=_paper_weights(a.weights),
                        budgets=budgets)
-    out = Path(a.out)
-    if out.exists() and not out.is_dir():
-        raise InputError("--out", "", "a folder", f"a file at {out}")
-    # Connect before touching --out, so a dead scheduler leaves nothing behind.
-    client = connect_scheduler(a.scheduler) if a.scheduler is not None else None
-    bars: dict[str, Any] = {}
-    ok = {"n": 0, "of": 0}
+    return study, workers
 
-    def progress(p: StageProgress) -> None:
-        if a.quiet:
-            return
+
+class _PaperBars:
+    """The paper study's progress bars on stderr: one per stage, the last result after it."""
+
+    def __init__(self) -> None:
+        self.bars: dict[str, Any] = {}
+        self.successes = 0
+        self.trials = 0
+
+    def __call__(self, p: StageProgress) -> None:
         if p.key is None:
-            from tqdm import tqdm  # noqa: PLC0415 - only when shown
-
-            for bar in bars.values():
+            for bar in self.bars.values():
                 bar.close()
-            bars[p.stage] = tqdm(total=p.total, initial=p.done, desc=p.stage,
-                                 unit="plan" if p.stage == "plans" else "trial",
-                                 file=sys.stderr, dynamic_ncols=True, mininterval=0.5)
+            self.bars[p.stage] = tqdm(total=p.total, initial=p.done, desc=p.stage,
+                                      unit="plan" if p.stage == "plans" else "trial",
+                                      file=sys.stderr, dynamic_ncols=True, mininterval=0.5)
             return
-        bar = bars[p.stage]
+        bar = self.bars[p.stage]
         bar.update(1)
         if p.stage == "plans":
             m = p.value["plans"]["de+casadi"]["metrics"]
             bar.set_postfix_str(f"last {p.key[1]}: f {m['f']:.3f}, tau {m['tau']:.3f}")
         else:
-            ok["n"] += bool(p.value["robust"]["success"])
-            ok["of"] += 1
-            bar.set_postfix_str(f"robust success {ok['n']}/{ok['of']} this run")
+            self.successes += bool(p.value["robust"]["success"])
+            self.trials += 1
+            bar.set_postfix_str(f"robust success {self.successes}/{self.trials} this run")
 
-    try:
-        run = run_paper_study(study, out, workers=workers, scheduler=client, progress=progress)
-    finally:
-        for bar in bars.values():
+    def close(self) -> None:
+        for bar in self.bars.values():
             bar.close()
+
+
+def _run_paper(a: argparse.Namespace) -> int:
+    study, workers = _paper_args(a)
+    out = _checked_out(a.out)
+    # Connect before touching --out, so a dead scheduler leaves nothing behind.
+    client = connect_scheduler(a.scheduler) if a.scheduler is not None else None
+    bars = None if a.quiet else _PaperBars()
+    try:
+        run = run_paper_study(study, out, workers=workers, scheduler=client, progress=bars)
+    finally:
+        if bars is not None:
+            bars.close()
         if client is not None:
             client.close()
     if not a.quiet:
@@ -268,12 +304,9 @@ def _run_paper(a: argparse.Namespace) -> int:
     return 0
 
 
-# --- sweep (issue 6) -------------------------------------------------------------------
+# --- sweep ------------------------------------------------------------------------------
 
 def _add_sweep(sub: Any) -> None:
-    """Register ``run-study sweep``."""
-    import os  # noqa: PLC0415 - imports of this section stay in it
-
     p = sub.add_parser(
         "sweep", help="plan and score many weight vectors w1-w4 (locally or on Dask)",
         description="For each weight vector (a --grid, or --samples quasi-random points over "
@@ -314,37 +347,28 @@ def _add_sweep(sub: Any) -> None:
     p.set_defaults(run=_run_sweep)
 
 
-def _sweep_spec(a: argparse.Namespace) -> tuple[Any, int, Path]:
-    """Check every sweep argument and build the study; (spec, workers, out)."""
-    import os  # noqa: PLC0415
-
-    from geometry import Sensing, load_map  # noqa: PLC0415
-    from geometry.maps import PAPER_MAP  # noqa: PLC0415
-    from geometry.sensing import parse_shapes  # noqa: PLC0415
-    from planner.design import check_fits, default_maxiter  # noqa: PLC0415
-
-    from .sweep import MAX_WEIGHT_VECTORS, SweepSpec, parse_grid, sample_weights  # noqa: PLC0415
-
+def _sweep_weights(a: argparse.Namespace) -> list[tuple[float, float, float, float]]:
     if a.grid is not None:
-        weights = parse_grid(a.grid)
-    else:
-        n = _integer("--samples", a.samples, minimum=1)
-        if n > MAX_WEIGHT_VECTORS:
-            raise InputError("--samples", "", f"an integer in [1, {MAX_WEIGHT_VECTORS}]",
-                             describe(a.samples))
-        weights = sample_weights(n, seed=_integer("--sample-seed", a.sample_seed, minimum=0))
-    seeds = _integer("--seeds", a.seeds, minimum=1)
-    trials = _integer("--trials", a.trials, minimum=1)
-    popsize = _integer("--popsize", a.popsize, minimum=5)
-    maxiter = None if a.maxiter is None else _integer("--maxiter", a.maxiter, minimum=1)
-    workers = (os.cpu_count() or 1) if a.workers is None else _integer("--workers", a.workers,
-                                                                       minimum=1)
+        return parse_grid(a.grid)
+    n = parse_int("--samples", a.samples, minimum=1)
+    if n > MAX_WEIGHT_VECTORS:
+        raise InputError("--samples", "", f"an integer in [1, {MAX_WEIGHT_VECTORS}]",
+                         describe(a.samples))
+    return sample_weights(n, seed=parse_int("--sample-seed", a.sample_seed, minimum=0))
+
+
+def _sweep_spec(a: argparse.Namespace) -> tuple[SweepSpec, int, Path]:
+    """Check every sweep argument and build the study; (spec, workers, out)."""
+    weights = _sweep_weights(a)
+    seeds = parse_int("--seeds", a.seeds, minimum=1)
+    trials = parse_int("--trials", a.trials, minimum=1)
+    popsize = parse_int("--popsize", a.popsize, minimum=5)
+    maxiter = None if a.maxiter is None else parse_int("--maxiter", a.maxiter, minimum=1)
+    workers = _workers(a.workers)
     if len(weights) * seeds > MAX_WEIGHT_VECTORS:
         raise InputError("--seeds", "", f"at most {MAX_WEIGHT_VECTORS} tasks (weight vectors "
                          "× seeds)", f"{len(weights)} × {seeds}")
-    out = Path(a.out)
-    if out.exists() and not out.is_dir():
-        raise InputError("--out", "", "a folder", f"a file at {out}")
+    out = _checked_out(a.out)
     shapes = parse_shapes(a.shapes)
     map_path = PAPER_MAP if a.map is None else a.map
     world = load_map(map_path)
@@ -358,42 +382,39 @@ def _sweep_spec(a: argparse.Namespace) -> tuple[Any, int, Path]:
     return spec, workers, out
 
 
-def _run_sweep(a: argparse.Namespace) -> int:
-    from .execute import TaskProgress, connect_scheduler  # noqa: PLC0415
-    from .sweep import (CSV_NAME, SweepRow, best_row, format_row, open_store,  # noqa: PLC0415
-                        run_sweep, stored_rows, write_sweep_csv)
-    from .sweep_report import REPORT_NAME, summarize, write_report  # noqa: PLC0415
+class _SweepBar:
+    """The sweep's progress bar on stderr, with the best task so far (None: quiet)."""
 
+    def __init__(self, total: int, rows: list[SweepRow], quiet: bool) -> None:
+        self.best = best_row(rows)
+        self.bar = None if quiet else tqdm(total=total, initial=len(rows), unit="task",
+                                           desc="sweep", file=sys.stderr, dynamic_ncols=True)
+        if self.bar is not None and self.best is not None:
+            self.bar.set_postfix_str(f"best {format_row(self.best)}")
+
+    def __call__(self, p: TaskProgress) -> None:
+        row = SweepRow.from_record(p.key, p.value)
+        self.best = best_row([row] if self.best is None else [self.best, row])
+        if self.bar is not None:
+            self.bar.update(1)
+            self.bar.set_postfix_str(f"best {format_row(self.best)}")  # type: ignore[arg-type]
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+def _run_sweep(a: argparse.Namespace) -> int:
     spec, workers, out = _sweep_spec(a)
     # Connect before touching --out, so a dead scheduler leaves nothing behind.
     client = connect_scheduler(a.scheduler) if a.scheduler is not None else None
     try:
         store = open_store(spec, out)
-        rows = stored_rows(spec, store)
-        total = len(spec.keys())
-        best = best_row(rows)
-        bar = None
-        if not a.quiet:
-            from tqdm import tqdm  # noqa: PLC0415 - only when shown
-
-            bar = tqdm(total=total, initial=len(rows), unit="task", desc="sweep",
-                       file=sys.stderr, dynamic_ncols=True)
-            if best is not None:
-                bar.set_postfix_str(f"best {format_row(best)}")
-
-        def progress(p: TaskProgress) -> None:
-            nonlocal best
-            row = SweepRow.from_record(p.key, p.value)
-            best = best_row([row] if best is None else [best, row])
-            if bar is not None:
-                bar.update(1)
-                bar.set_postfix_str(f"best {format_row(best)}")  # type: ignore[arg-type]
-
+        bar = _SweepBar(len(spec.keys()), stored_rows(spec, store), a.quiet)
         try:
-            rows = run_sweep(spec, store, workers=workers, scheduler=client, callback=progress)
+            rows = run_sweep(spec, store, workers=workers, scheduler=client, callback=bar)
         finally:
-            if bar is not None:
-                bar.close()
+            bar.close()
     finally:
         if client is not None:
             client.close()
@@ -405,11 +426,25 @@ def _run_sweep(a: argparse.Namespace) -> int:
         print(f"{len(rows)} tasks ({len(spec.weights)} weight vector(s) x {len(spec.seeds)} "
               f"seed(s)); best w = {','.join(f'{v:g}' for v in top.weights)}: success "
               f"{top.success_rate:.1%}, mean error {err}")
-        print(f"wrote {CSV_NAME}, {REPORT_NAME} and {len(written) - 1} more files to {out}/")
+        print(f"wrote {CSV_NAME}, {SWEEP_REPORT_NAME} and {len(written) - 1} more files to "
+              f"{out}/")
     return 0
 
 
-# --- shared ----------------------------------------------------------------------------
+# --- the command ------------------------------------------------------------------------
+
+def build_parser() -> argparse.ArgumentParser:
+    """The ``run-study`` parser (its errors are :class:`InputError`)."""
+    p = make_parser(PROG, "Validation studies of patrol plans: RF simulation of RSS logs "
+                    "(simulate), the seed paper's reproduction (paper) and studies of the "
+                    "objective's weights (sweep).")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", required=True,
+                           parser_class=type(p))
+    _add_simulate(sub)
+    _add_paper(sub)
+    _add_sweep(sub)
+    return p
+
 
 _PAIR = re.compile(r"^-[0-9.][0-9.eE+-]*,\s*[-+]?[0-9.][0-9.eE+-]*$")
 
@@ -432,10 +467,16 @@ def _main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(_join_negative_pairs(argv))
     run: Callable[[argparse.Namespace], int] = args.run
-    return run(args)
+    try:
+        return run(args)
+    except InputError as exc:
+        flag = LOCATED.get(exc.source)
+        if flag is None:
+            raise
+        raise InputError(flag, exc.field, exc.expected, exc.found) from None
 
 
-main = cli_errors(PROG)(_main)
+main = cli_errors(PROG, flags=FLAGS)(_main)
 main.__doc__ = "Entry point of ``run-study``."
 
 

@@ -1,4 +1,4 @@
-"""Monte Carlo trials as PROTOCOL.md fixes them: emitter draws, and one trial's fixes.
+"""Monte Carlo trials of the protocol (``docs/protocol.md``): emitter draws, one trial's fixes.
 
 Both the paper reproduction and the weight sweeps draw emitters with
 :func:`draw_protocol_emitters` and localize each simulated log with :func:`run_trial`, so
@@ -16,13 +16,11 @@ import shapely
 
 from geometry import Map
 from geometry.planfile import PlanFile
-from localize.logs import RssLog
-from localize.pipeline import ESTIMATORS, localize
-from localize.solve import Estimate, RobustSolver
+from localize import ESTIMATORS, Estimate, RobustSolver, RssLog, localize
 
-from .simulate import Emitter, SimOptions, simulate_log
+from .sim import Emitter, SimOptions, simulate_log
 
-__all__ = ["TrialOutcome", "draw_protocol_emitters", "ellipse_holds", "run_trial"]
+__all__ = ["CHI2_2_95", "TrialOutcome", "draw_protocol_emitters", "ellipse_holds", "run_trial"]
 
 #: χ²(2) quantile at 95 %: the reported 95 % ellipse is d·Σ⁻¹·d <= this.
 CHI2_2_95 = 5.991464547107979
@@ -30,7 +28,15 @@ CHI2_2_95 = 5.991464547107979
 
 def draw_protocol_emitters(world: Map, n: int, rng: np.random.Generator) -> list[Emitter]:
     """``n`` emitters: position uniform in the free map (rejection sampling in its box),
-    Pt ~ U[20, 30] dBm, f ~ U[0.4, 2.4] GHz, drawn in that order from ``rng``."""
+    Pt ~ U[20, 30] dBm, f ~ U[0.4, 2.4] GHz, drawn in that order from ``rng``.
+
+    Examples
+    --------
+    >>> from geometry import map_from_polygons
+    >>> world = map_from_polygons([[0, 0], [10, 0], [10, 10], [0, 10]])
+    >>> [e.pt_dbm >= 20.0 for e in draw_protocol_emitters(world, 3, np.random.default_rng(0))]
+    [True, True, True]
+    """
     x0, y0, x1, y1 = world.bounds
     out: list[Emitter] = []
     while len(out) < n:
@@ -95,10 +101,15 @@ def run_trial(plan: PlanFile, emitter: Emitter, rng: np.random.Generator | int, 
     estimators
         Which estimators to run on the same log.
     solver
-        A :class:`localize.solve.RobustSolver` to reuse across trials.
+        A :class:`localize.RobustSolver` to reuse across trials.
     **localize_options
-        Further keywords of :func:`localize.pipeline.localize` (the robust fits' knobs,
-        such as ``shadowing_db``), the same for every estimator.
+        Further keywords of :func:`localize.localize` (the robust fits' knobs, such as
+        ``shadowing_db``), the same for every estimator.
+
+    Returns
+    -------
+    dict of str to TrialOutcome
+        One outcome per estimator, in the order of ``estimators``.
     """
     cols = simulate_log(plan, emitter, options, rng=rng)
     log = RssLog.from_columns(cols, source="trial")

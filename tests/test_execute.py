@@ -13,8 +13,8 @@ from pathlib import Path
 import pytest
 
 from geometry.errors import InputError
-from studies.execute import connect_scheduler, run_tasks
-from studies.store import ResultStore
+from studies.runner.execute import connect_scheduler, run_tasks
+from studies.runner.store import ResultStore
 
 from _study_tasks import die_once, square_noise
 
@@ -53,13 +53,14 @@ def test_dead_worker_task_runs_again(tmp_path):
 
 @pytest.mark.parametrize("workers", [0, -1, 1.5, True])
 def test_bad_workers(tmp_path, workers):
-    with pytest.raises(InputError, match="--workers"):
+    with pytest.raises(InputError, match="run_tasks: workers"):
         run_tasks(square_noise, KEYS, ResultStore(tmp_path / "e.jsonl", HEADER),
                   workers=workers)
 
 
 def test_bad_scheduler_address():
-    with pytest.raises(InputError, match="--scheduler: expected a Dask scheduler address"):
+    with pytest.raises(InputError, match="connect_scheduler: address: expected a Dask scheduler "
+                       "address"):
         connect_scheduler("localhost")
 
 
@@ -79,8 +80,8 @@ def test_dask_local_cluster_survives_a_dead_worker(tmp_path):
 _INTERRUPT_SCRIPT = """
 import functools, sys
 sys.path.insert(0, {tests!r})
-from studies.execute import run_tasks
-from studies.store import ResultStore
+from studies.runner.execute import run_tasks
+from studies.runner.store import ResultStore
 from _study_tasks import slow_marked
 store = ResultStore({out!r}, {{"kind": "interrupt-test"}})
 try:

@@ -22,8 +22,11 @@ from geometry.planfile import load_plan
 from studies.cli import main
 from studies.paper import (FIGURE_NAMES, PLANNERS, RESULT_COLUMNS, SCENARIOS, STORE_NAME,
                            Budgets, PaperStudy, TrialRow, planner_folder, run_paper_study,
-                           study_emitters)
-from studies.report import fit_logit, render_report
+                           study_emitters, trial_rows)
+from studies.paper.findings import findings
+from studies.paper.report import Timing, render_report
+from studies.paper.stats import summarize
+from studies.runner import ResultStore
 
 ROOT = Path(__file__).resolve().parents[1]
 TRIALS = 3
@@ -264,44 +267,9 @@ def test_bad_arguments(tmp_path, capsys, argv):
 # --------------------------------------------------------------------------- the report
 
 
-def _rows(success, pt, f_hz, sensing="omni"):
-    return [TrialRow("s", sensing, "tri,tri,tri,tri", "de+casadi", "robust", j, 0.0, 0.0,
-                     float(p), float(f), bool(s), 0.0 if s else None, 0.0 if s else None,
-                     0.5 if s else None) for j, (s, p, f) in enumerate(zip(success, pt, f_hz))]
-
-
-def test_logit_recovers_known_effects():
-    rng = np.random.default_rng(5)
-    n = 4000
-    pt = rng.uniform(20, 30, n)
-    f_ghz = rng.uniform(0.4, 2.4, n)
-    z = 0.5 + 0.15 * (pt - 25) - 1.3 * (f_ghz - 1.4)
-    success = rng.uniform(size=n) < 1 / (1 + np.exp(-z))
-    fit = fit_logit(_rows(success, pt, f_ghz * 1e9), "omni", "de+casadi", "robust")
-    assert fit.estimable and fit.n == n
-    assert abs(fit.coef["pt_dbm"] - 0.15) <= 4 * fit.se["pt_dbm"]
-    assert abs(fit.coef["f_ghz"] + 1.3) <= 4 * fit.se["f_ghz"]
-    assert fit.p["pt_dbm"] < 1e-6 and fit.p["f_ghz"] < 1e-6
-
-
-def test_logit_degenerate_samples_are_not_estimable():
-    pt = np.linspace(20, 30, 40)
-    f = np.linspace(0.4e9, 2.4e9, 40)
-    every = fit_logit(_rows([True] * 40, pt, f), "omni", "de+casadi", "robust")
-    assert not every.estimable and "all 40 trials succeeded" in every.reason
-    split = fit_logit(_rows(pt > 25, pt, f), "omni", "de+casadi", "robust")
-    assert not split.estimable and split.reason
-    assert fit_logit(_rows([True, False], pt[:2], f[:2]), "omni", "de+casadi",
-                     "robust").reason == "only 2 trials"
-
-
 def test_report_verdicts_follow_the_numbers(full_run):
     # Rewrite the study's rows so that directional always fails: the report must then say
     # the directional-beats-omni finding does not hold (no hard-coded verdicts).
-    from studies.paper import trial_rows
-    from studies.report import Timing, findings, summarize
-    from studies.store import ResultStore
-
     store = ResultStore(full_run / STORE_NAME, STUDY.header())
     rows = trial_rows(store, STUDY)
     flipped = [TrialRow(**{**r.__dict__, "success": False, "est_x": None, "est_y": None,

@@ -15,7 +15,7 @@ import shapely
 from geometry import Patrol, Sensing
 from geometry.observations import coverage
 from geometry.sensing import REFERENCE_FREQ_HZ, REFERENCE_PT_DBM, antenna_offsets
-from studies.traversal import count_independent, simulate_lines_batch
+from studies.sim.lines import count_independent, simulate_lines_batch
 
 from geometries import at_bound
 

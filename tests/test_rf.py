@@ -1,4 +1,4 @@
-"""Tests of studies.rf: Friis power, the sinc² pattern and noisy thresholded readings."""
+"""Tests of studies.sim.rf: Friis power, the sinc² pattern and noisy thresholded readings."""
 
 from __future__ import annotations
 
@@ -16,7 +16,7 @@ from geometry.sensing import (
     SPEED_OF_LIGHT,
     sensing_range,
 )
-from studies.rf import (
+from studies.sim.rf import (
     MIN_DISTANCE,
     antenna_gain_dbi,
     observe,

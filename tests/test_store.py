@@ -7,7 +7,7 @@ import json
 import pytest
 
 from geometry.errors import InputError
-from studies.store import ResultStore, task_key
+from studies.runner.store import ResultStore, code_digest, task_key
 
 HEADER = {"kind": "test", "seed": 3, "protocol": {"trials": 5}}
 
@@ -29,7 +29,7 @@ def test_other_study_is_refused_and_file_kept(tmp_path):
     path = tmp_path / "tasks.jsonl"
     ResultStore(path, HEADER).append(["t", 1], 1)
     before = path.read_bytes()
-    with pytest.raises(InputError, match=r"--out: tasks.jsonl: expected results of the same "
+    with pytest.raises(InputError, match=r"ResultStore: tasks.jsonl: expected results of the same "
                        r"study.*seed = 3 \(this run: 4\)"):
         ResultStore(path, {**HEADER, "seed": 4})
     assert path.read_bytes() == before
@@ -68,8 +68,6 @@ def test_task_key_is_canonical():
 
 
 def test_code_digest_is_stable_and_names_the_code(tmp_path):
-    from studies.store import code_digest
-
     d = code_digest()
     assert len(d) == 16 and int(d, 16) >= 0
     code_digest.cache_clear()

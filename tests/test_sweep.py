@@ -20,9 +20,9 @@ import pytest
 from geometry.errors import InputError
 from geometry.planfile import load_plan
 from studies.cli import main
-from studies.store import task_key
-from studies.sweep import (CSV_COLUMNS, KEY_DECIMALS, SAMPLE_RANGE, parse_grid,
-                           sample_weights)
+from studies.runner import task_key
+from studies.sweep import CSV_COLUMNS, KEY_DECIMALS, SAMPLE_RANGE
+from studies.sweep.weights import parse_grid, sample_weights
 
 # A tiny problem: two robots on a 20 m square, a few DE generations, two emitters a task.
 TINY = ["--shapes", "sq,tri", "--maxiter", "2", "--popsize", "8", "--trials", "2", "--quiet"]
@@ -97,7 +97,7 @@ def test_samples_in_box_reproducible_any_n(n):
 
 @pytest.mark.parametrize("n", [0, -1, 2.5, True])
 def test_samples_bad_n(n):
-    with pytest.raises(InputError, match="--samples"):
+    with pytest.raises(InputError, match="sample_weights: n"):
         sample_weights(n)
 
 

@@ -1,9 +1,9 @@
-"""Radio model of the validation simulator: Friis free-space power, the sinc² antenna
-pattern, and noisy, thresholded readings.
+"""Radio model of the validation simulator: Friis power, the sinc² pattern, readings.
 
+Notes
+-----
 Everything here is a pure, vectorised numpy function.  Units are SI: metres, radians,
-hertz, dBm and dBi.  The model is the one fixed in DESIGN.md ("The model"):
-
+hertz, dBm and dBi.  The model is the one of ``docs/model.md``:
 ``Pr = Pt + Gt + Gr(θ) + 20·log10(λ/(4πd))`` with an isotropic emitter (``Gt = 0``),
 ``λ = c/f``, and ``Gr(θ) = 10·log10(G·sinc²(G·θ))``, ``G = 10^(gain_dbi/10)``.
 """
@@ -40,13 +40,15 @@ def _scalar_or_array(value: np.ndarray) -> np.ndarray | float:
     return value[()] if value.ndim == 0 else value
 
 
-def _check_finite(name: str, value: float) -> float:
+def _check_finite(owner: str, name: str, value: float) -> float:
+    """``value`` as a float; a :class:`SensingError` naming ``owner`` and ``name`` if it is
+    not a finite number."""
     try:
         number = float(value)
     except (TypeError, ValueError):
-        raise SensingError(name, "", "a finite number", describe(value)) from None
+        raise SensingError(owner, name, "a finite number", describe(value)) from None
     if not math.isfinite(number):
-        raise SensingError(name, "", "a finite number", describe(value))
+        raise SensingError(owner, name, "a finite number", describe(value))
     return number
 
 
@@ -67,15 +69,26 @@ def wavelength(freq_hz: ArrayLike) -> np.ndarray | float:
     ------
     SensingError
         If any frequency is not finite or not positive.
+
+    Examples
+    --------
+    >>> round(float(wavelength(1.4e9)), 6)
+    0.214137
     """
     f = np.asarray(freq_hz, dtype=float)
     if not np.all(np.isfinite(f)) or np.any(f <= 0):
-        raise SensingError("freq_hz", "", "a frequency > 0 Hz", describe(freq_hz))
+        raise SensingError("wavelength", "freq_hz", "a frequency > 0 Hz", describe(freq_hz))
     return _scalar_or_array(SPEED_OF_LIGHT / f)
 
 
 def wrap_angle(angle: ArrayLike) -> np.ndarray | float:
-    """Wrap angles (radians) to ``[-π, π)``."""
+    """Wrap angles (radians) to ``[-π, π)``.
+
+    Examples
+    --------
+    >>> round(float(wrap_angle(1.5 * math.pi)), 6)
+    -1.570796
+    """
     a = np.asarray(angle, dtype=float)
     return _scalar_or_array((a + np.pi) % (2.0 * np.pi) - np.pi)
 
@@ -111,10 +124,18 @@ def antenna_gain_dbi(theta: ArrayLike, gain_dbi: float) -> np.ndarray | float:
     its distance from the nearest integer, which is exact in floating point; this is the same
     function as ``np.sinc`` but accurate near the nulls, where ``np.sinc`` returns rounding
     noise (``np.sinc(1.0)`` is ``3.9e-17``, not 0).
+
+    Examples
+    --------
+    >>> float(antenna_gain_dbi(0.0, 8.0))
+    8.0
+    >>> float(antenna_gain_dbi(1.0 / 10 ** 0.8, 8.0))  # the first null, θ = 1/G
+    -inf
     """
-    gain = _check_finite("gain_dbi", gain_dbi)
+    gain = _check_finite("antenna_gain_dbi", "gain_dbi", gain_dbi)
     if gain < 0:
-        raise SensingError("gain_dbi", "", "a gain >= 0 dBi", describe(gain_dbi))
+        raise SensingError("antenna_gain_dbi", "gain_dbi", "a gain >= 0 dBi",
+                           describe(gain_dbi))
     t = np.asarray(theta, dtype=float)
     if gain == 0.0:
         return _scalar_or_array(np.where(np.isnan(t), np.nan, 0.0))
@@ -175,10 +196,25 @@ def received_power_dbm(
     SensingError
         If ``freq_hz``, ``pt_dbm`` or ``gain_dbi`` is unusable, or a directional gain is
         given without a boresight.
+
+    Examples
+    --------
+    An omni receiver 10 m from a 25 dBm emitter at 1.4 GHz:
+
+    >>> round(float(received_power_dbm((0.0, 0.0), (10.0, 0.0), pt_dbm=25.0,
+    ...                                freq_hz=1.4e9)), 3)
+    -30.37
+
+    An 8 dBi antenna looking straight at the emitter gains its 8 dB:
+
+    >>> p = received_power_dbm([(0.0, 0.0), (0.0, 5.0)], (10.0, 0.0), pt_dbm=25.0,
+    ...                        freq_hz=1.4e9, boresight=0.0, gain_dbi=8.0)
+    >>> [round(float(v), 3) for v in p]
+    [-22.37, -55.29]
     """
-    pt = _check_finite("pt_dbm", pt_dbm)
-    lam = float(wavelength(_check_finite("freq_hz", freq_hz)))
-    gain = _check_finite("gain_dbi", gain_dbi)
+    pt = _check_finite("received_power_dbm", "pt_dbm", pt_dbm)
+    lam = float(wavelength(_check_finite("received_power_dbm", "freq_hz", freq_hz)))
+    gain = _check_finite("received_power_dbm", "gain_dbi", gain_dbi)
     rx = np.asarray(rx_xy, dtype=float)
     em = np.asarray(emitter_xy, dtype=float)
     if rx.shape[-1:] != (2,) or em.shape[-1:] != (2,):
@@ -190,8 +226,8 @@ def received_power_dbm(
     path = 20.0 * np.log10(lam / (4.0 * np.pi * d))
     if boresight is None:
         if gain != 0.0:
-            raise SensingError("boresight", "", "a boresight direction for a directional antenna",
-                               "None")
+            raise SensingError("received_power_dbm", "boresight",
+                               "a boresight direction for a directional antenna", "None")
         gr = np.asarray(antenna_gain_dbi(np.zeros_like(d), gain))
     else:
         theta = np.arctan2(dy, dx) - np.asarray(boresight, dtype=float)
@@ -236,17 +272,22 @@ def observe(
     ------
     SensingError
         If ``noise_sigma_db`` is negative or not finite, or noise is asked for without ``rng``.
+
+    Examples
+    --------
+    >>> observe([-20.0, -35.0, -np.inf], sensitivity_dbm=-30.0)
+    array([-20.,  nan,  nan])
     """
-    sens = _check_finite("sensitivity_dbm", sensitivity_dbm)
-    sigma = _check_finite("noise_sigma_db", noise_sigma_db)
+    sens = _check_finite("observe", "sensitivity_dbm", sensitivity_dbm)
+    sigma = _check_finite("observe", "noise_sigma_db", noise_sigma_db)
     if sigma < 0:
-        raise SensingError("noise_sigma_db", "", "a standard deviation >= 0 dB",
+        raise SensingError("observe", "noise_sigma_db", "a standard deviation >= 0 dB",
                            describe(noise_sigma_db))
     p = np.array(power_dbm, dtype=float)
     if sigma > 0:
         if rng is None:
-            raise SensingError("rng", "", "a numpy Generator or seed when noise_sigma_db > 0",
-                               "None")
+            raise SensingError("observe", "rng",
+                               "a numpy Generator or seed when noise_sigma_db > 0", "None")
         gen = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
         p = p + gen.normal(0.0, sigma, size=p.shape)
     missing = np.isnan(p) | (p < sens)  # -inf < sens, so nulls are missing too

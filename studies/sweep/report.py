@@ -22,6 +22,7 @@ import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -33,14 +34,11 @@ from objectives import Metrics
 from planner.figure import draw_plan
 from planner.plan import Plan, RobotPlan
 
-from .sweep import SweepRow, SweepSpec, Weights, row_rank
+from .results import row_rank
+from .spec import BEST_DIR, CSV_NAME, FIGURE_NAME, REPORT_NAME, SweepRow, SweepSpec, Weights
 
-__all__ = ["WeightSummary", "summarize", "write_report", "REPORT_NAME", "FIGURE_NAME",
-           "CRITERION"]
+__all__ = ["CRITERION", "WeightSummary", "draw_sweep", "summarize", "write_report"]
 
-REPORT_NAME = "sweep.md"
-FIGURE_NAME = "sweep.png"
-BEST_DIR = "best"
 #: Top weight vectors listed in sweep.md.
 TOP_ROWS = 10
 #: Distinct values of a weight up to which the figure draws a mean per value (a grid axis);
@@ -89,7 +87,7 @@ def summarize(rows: Sequence[SweepRow]) -> list[WeightSummary]:
     return sorted(out, key=_summary_rank)
 
 
-def _summary_rank(s: WeightSummary) -> tuple:
+def _summary_rank(s: WeightSummary) -> tuple[Any, ...]:
     err = math.inf if s.mean_error_m is None else s.mean_error_m
     return (s.infeasible, -s.success_rate, err, -s.tau, s.weights)
 
@@ -175,7 +173,8 @@ def _spearman(x: np.ndarray, y: np.ndarray) -> str:
     x, y = x[ok], y[ok]
     if x.size < 3 or np.ptp(x) == 0 or np.ptp(y) == 0:
         return "–"
-    from scipy.stats import spearmanr  # noqa: PLC0415 - only for the report
+    # scipy.stats takes about a second to import; only the report needs it.
+    from scipy.stats import spearmanr  # noqa: PLC0415
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -191,8 +190,96 @@ def _err(v: float | None) -> str:
     return "–" if v is None else f"{v:.3f}"
 
 
+def _setup_lines(spec: SweepSpec, rows: Sequence[SweepRow], csv_name: str) -> list[str]:
+    """The title and what the sweep ran."""
+    s = spec.sensing
+    seconds = np.array([r.plan_seconds for r in rows])
+    return [
+        "# Weight sweep",
+        "",
+        f"Map: {spec.world.source or 'map'} ({spec.world.area:.1f} m² free); shapes "
+        f"{','.join(spec.shapes)}; antenna {s.antenna} (S_R = {s.range_m:.2f} m); "
+        f"clearance {spec.clearance:g} m.",
+        f"{len(spec.weights)} weight vectors × {len(spec.seeds)} seed(s) = "
+        f"{len(spec.weights) * len(spec.seeds)} tasks ({len(rows)} finished). Each: DE "
+        f"(maxiter {spec.maxiter}, popsize {spec.popsize}) + casadi, then {spec.trials} "
+        "simulated emitters localized with the robust estimator (the same emitters for "
+        "every weight vector of a seed).",
+        f"Planning took {np.median(seconds):.2f} s per task (median; "
+        f"{seconds.min():.2f}–{seconds.max():.2f} s). All rows: [{csv_name}]({csv_name}).",
+        "",
+    ]
+
+
+def _ranking_lines(summaries: Sequence[WeightSummary]) -> list[str]:
+    """The criterion, the best weight vector and the table of the top ones."""
+    best = summaries[0]
+    lines = [
+        "## Best weights",
+        "",
+        CRITERION,
+        "",
+        f"**w = ({_w(best.weights)})**: success {best.success_rate:.1%} over "
+        f"{best.seeds} seed(s), mean error {_err(best.mean_error_m)} m, tau {best.tau:.3f}"
+        + (f", {best.infeasible} plan(s) breaking the clearance" if best.infeasible else "")
+        + ".",
+        "",
+        f"## Top {min(TOP_ROWS, len(summaries))} of {len(summaries)} weight vectors",
+        "",
+        "| rank | w1 | w2 | w3 | w4 | seeds | success | mean error (m) | tau | mean f | eta > 0 |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for k, sm in enumerate(summaries[:TOP_ROWS], start=1):
+        lines.append(f"| {k} | " + " | ".join(f"{v:g}" for v in sm.weights)
+                     + f" | {sm.seeds} | {sm.success_rate:.1%} | {_err(sm.mean_error_m)} | "
+                     f"{sm.tau:.3f} | {sm.f:.4f} | {sm.infeasible} |")
+    return lines
+
+
+def _correlation_lines(rows: Sequence[SweepRow]) -> list[str]:
+    """The figure, and each weight's rank correlation with success and error."""
+    w = np.array([r.weights for r in rows], dtype=float).reshape(-1, 4)
+    success = np.array([r.success_rate for r in rows], dtype=float)
+    error = np.array([math.nan if r.mean_error_m is None else r.mean_error_m for r in rows])
+    lines = [
+        "",
+        "## How each weight moves success and error",
+        "",
+        f"![success and error against each weight]({FIGURE_NAME})",
+        "",
+        "Spearman rank correlation over the tasks (– where the weight or the outcome does "
+        "not vary, or fewer than 3 tasks). With a grid, each weight's column also reflects "
+        "the others' values it is crossed with; read it together with the figure.",
+        "",
+        "| weight | success rate | mean error |",
+        "|---|---|---|",
+    ]
+    for k in range(4):
+        lines.append(f"| w{k + 1} | {_spearman(w[:, k], success)} | "
+                     f"{_spearman(w[:, k], error)} |")
+    return lines
+
+
+def _best_plan_lines(best_task: SweepRow) -> list[str]:
+    """The best task's plan: its metrics, file and routes."""
+    return [
+        "",
+        "## The best plan",
+        "",
+        f"Weights ({_w(best_task.weights)}), seed {best_task.seed}: f = {best_task.f:.4f}, "
+        f"alpha = {best_task.alpha:.3f}, beta = {best_task.beta:.3f}, "
+        f"gamma = {best_task.gamma:.3f}, delta = {best_task.delta:.3f}, "
+        f"eta = {best_task.eta:.3g}, tau = {best_task.tau:.3f}; success "
+        f"{best_task.successes}/{best_task.trials}, mean error {_err(best_task.mean_error_m)} m. "
+        f"Plan file: [{BEST_DIR}/plan.yaml]({BEST_DIR}/plan.yaml).",
+        "",
+        f"![routes of the best plan]({BEST_DIR}/routes.png)",
+        "",
+    ]
+
+
 def write_report(spec: SweepSpec, rows: Sequence[SweepRow], out: str | Path, *,
-                 csv_name: str = "sweep.csv") -> list[Path]:
+                 csv_name: str = CSV_NAME) -> list[Path]:
     """Write sweep.md, sweep.png and best/ (plan.yaml, routes.png) into ``out``.
 
     Parameters
@@ -219,74 +306,7 @@ def write_report(spec: SweepSpec, rows: Sequence[SweepRow], out: str | Path, *,
     best_task = min((r for r in rows if r.weights == best.weights), key=row_rank)
     written = [draw_sweep(rows, out / FIGURE_NAME)]
     written += list(_write_best(best_task, out / BEST_DIR))
-
-    s = spec.sensing
-    seconds = np.array([r.plan_seconds for r in rows])
-    lines = [
-        "# Weight sweep",
-        "",
-        f"Map: {spec.world.source or 'map'} ({spec.world.area:.1f} m² free); shapes "
-        f"{','.join(spec.shapes)}; antenna {s.antenna} (S_R = {s.range_m:.2f} m); "
-        f"clearance {spec.clearance:g} m.",
-        f"{len(spec.weights)} weight vectors × {len(spec.seeds)} seed(s) = "
-        f"{len(spec.weights) * len(spec.seeds)} tasks ({len(rows)} finished). Each: DE "
-        f"(maxiter {spec.maxiter}, popsize {spec.popsize}) + casadi, then {spec.trials} "
-        "simulated emitters localized with the robust estimator (the same emitters for "
-        "every weight vector of a seed).",
-        f"Planning took {np.median(seconds):.2f} s per task (median; "
-        f"{seconds.min():.2f}–{seconds.max():.2f} s). All rows: [{csv_name}]({csv_name}).",
-        "",
-        "## Best weights",
-        "",
-        CRITERION,
-        "",
-        f"**w = ({_w(best.weights)})**: success {best.success_rate:.1%} over "
-        f"{best.seeds} seed(s), mean error {_err(best.mean_error_m)} m, tau {best.tau:.3f}"
-        + (f", {best.infeasible} plan(s) breaking the clearance" if best.infeasible else "")
-        + ".",
-        "",
-        f"## Top {min(TOP_ROWS, len(summaries))} of {len(summaries)} weight vectors",
-        "",
-        "| rank | w1 | w2 | w3 | w4 | seeds | success | mean error (m) | tau | mean f | eta > 0 |",
-        "|---|---|---|---|---|---|---|---|---|---|---|",
-    ]
-    for k, sm in enumerate(summaries[:TOP_ROWS], start=1):
-        lines.append(f"| {k} | " + " | ".join(f"{v:g}" for v in sm.weights)
-                     + f" | {sm.seeds} | {sm.success_rate:.1%} | {_err(sm.mean_error_m)} | "
-                     f"{sm.tau:.3f} | {sm.f:.4f} | {sm.infeasible} |")
-
-    w = np.array([r.weights for r in rows], dtype=float).reshape(-1, 4)
-    success = np.array([r.success_rate for r in rows], dtype=float)
-    error = np.array([math.nan if r.mean_error_m is None else r.mean_error_m for r in rows])
-    lines += [
-        "",
-        "## How each weight moves success and error",
-        "",
-        f"![success and error against each weight]({FIGURE_NAME})",
-        "",
-        "Spearman rank correlation over the tasks (– where the weight or the outcome does "
-        "not vary, or fewer than 3 tasks). With a grid, each weight's column also reflects "
-        "the others' values it is crossed with; read it together with the figure.",
-        "",
-        "| weight | success rate | mean error |",
-        "|---|---|---|",
-    ]
-    for k in range(4):
-        lines.append(f"| w{k + 1} | {_spearman(w[:, k], success)} | "
-                     f"{_spearman(w[:, k], error)} |")
-    lines += [
-        "",
-        "## The best plan",
-        "",
-        f"Weights ({_w(best_task.weights)}), seed {best_task.seed}: f = {best_task.f:.4f}, "
-        f"alpha = {best_task.alpha:.3f}, beta = {best_task.beta:.3f}, "
-        f"gamma = {best_task.gamma:.3f}, delta = {best_task.delta:.3f}, "
-        f"eta = {best_task.eta:.3g}, tau = {best_task.tau:.3f}; success "
-        f"{best_task.successes}/{best_task.trials}, mean error {_err(best_task.mean_error_m)} m. "
-        f"Plan file: [{BEST_DIR}/plan.yaml]({BEST_DIR}/plan.yaml).",
-        "",
-        f"![routes of the best plan]({BEST_DIR}/routes.png)",
-        "",
-    ]
+    lines = [*_setup_lines(spec, rows, csv_name), *_ranking_lines(summaries),
+             *_correlation_lines(rows), *_best_plan_lines(best_task)]
     written.append(atomic_write_text(out / REPORT_NAME, "\n".join(lines)))
     return written

@@ -1,5 +1,7 @@
 """An append-only store of finished study tasks, so that a killed study resumes where it was.
 
+Notes
+-----
 A study (``run-study paper`` or ``sweep``) is a set of independent tasks, each named by a
 key (a JSON-able tuple such as ``["trial", "omni_tri_tri_tri_tri", "de", 17]``).  Each task's
 result is appended to one JSON Lines file the moment it finishes, flushed and fsynced, so
@@ -22,6 +24,7 @@ from collections.abc import Iterator, Mapping
 from pathlib import Path
 from typing import Any
 
+from geometry import Map
 from geometry.atomic import atomic_write_text
 from geometry.errors import InputError, describe
 
@@ -48,7 +51,7 @@ def code_digest() -> str:
     return h.hexdigest()[:16]
 
 
-def map_fingerprint(world: Any) -> str:
+def map_fingerprint(world: Map) -> str:
     """sha256 (hex) of a map's boundary and obstacle coordinates, for store headers (not
     its file name or geo origin, which do not change results)."""
     d = world.to_dict()
@@ -58,7 +61,13 @@ def map_fingerprint(world: Any) -> str:
 
 
 def task_key(key: Any) -> str:
-    """The canonical text of a task key (compact JSON, keys sorted)."""
+    """The canonical text of a task key (compact JSON, keys sorted).
+
+    Examples
+    --------
+    >>> task_key(["trial", "omni_tri_tri_tri_tri", "de", 17])
+    '["trial","omni_tri_tri_tri_tri","de",17]'
+    """
     return json.dumps(key, sort_keys=True, separators=(",", ":"))
 
 
@@ -81,16 +90,33 @@ class ResultStore:
     header
         What identifies the study; JSON-able.  An existing file must carry the same one.
     source
-        How to name the store's location in error messages (the option that gave it).
+        How error messages name the store; a command maps it to the option that gave the
+        folder (``--out``), keeping the file name the message gives as its field.
 
     Raises
     ------
     InputError
         The file holds another study's results, is damaged, or cannot be written.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> store = ResultStore(Path(folder.name) / "tasks.jsonl", {"kind": "example", "seed": 0})
+    >>> store.append(["task", 1], {"x": 1.5}), store.append(["task", 1], {"x": 9.0})
+    (True, False)
+    >>> ResultStore(store.path, {"kind": "example", "seed": 0}).get(["task", 1])
+    {'x': 1.5}
+    >>> ResultStore(store.path, {"kind": "example", "seed": 1})
+    Traceback (most recent call last):
+    ...
+    geometry.errors.InputError: ResultStore: tasks.jsonl: expected results of the same study (same protocol, options and seed), found seed = 0 (this run: 1)
+    >>> folder.cleanup()
     """
 
     def __init__(self, path: str | Path, header: Mapping[str, Any], *,
-                 source: str = "--out") -> None:
+                 source: str = "ResultStore") -> None:
         self.path = Path(path)
         self.header = json.loads(json.dumps(dict(header)))
         self._source = source

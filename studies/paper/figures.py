@@ -1,4 +1,4 @@
-"""The paper study's four figures (PROTOCOL.md, "Report"), drawn on the Agg canvas.
+"""The paper study's four figures (``docs/protocol.md``, "Report"), drawn on the Agg canvas.
 
 - ``fig1_routes.png``: the 8 scenarios' DE+casadi routes with the trial emitters, marked by
   the robust estimator's success;
@@ -18,29 +18,33 @@ import io
 import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import Any
 
 import numpy as np
 import shapely
+from matplotlib import colormaps
+from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 from matplotlib.patches import Polygon as MplPolygon
 
+from geometry import Map
 from geometry.atomic import atomic_write_bytes
 from geometry.drawing import fill_geometry
-from geometry.maps import Map
 from geometry.planfile import PlanFile
 
-if TYPE_CHECKING:  # pragma: no cover
-    from .paper import TrialRow
+from .spec import FIGURE_NAMES, TrialRow
+from .stats import LogitFit, fit_logit
 
 __all__ = ["draw_figures", "draw_routes", "draw_errors", "draw_power_freq",
            "draw_fail_heatmap", "short_label", "HEATMAP_CELLS"]
 
+#: Cells per side of Fig. 4's grid.
 HEATMAP_CELLS = 20
-#: The planner whose plans the figures show (the issue: Fig. 1–4 on the refined plans).
+#: The planner whose plans the figures show: the refined plans.
 FIGURE_PLANNER = "de+casadi"
 ESTIMATOR_COLOURS = {"paper": "#d08c2c", "robust": "#2a6fb0"}
 FREE_COLOUR = "#f4f1e8"
@@ -66,7 +70,7 @@ def _new(width: float, height: float, layout: str | None = None) -> Figure:
     return fig
 
 
-def _outline(ax, world: Map) -> None:
+def _outline(ax: Axes, world: Map) -> None:
     fill_geometry(ax, world.free, facecolor=FREE_COLOUR, edgecolor="none", zorder=0)
     bx, by = np.asarray(world.boundary.exterior.coords)[:, :2].T
     ax.plot(bx, by, color="#222222", linewidth=1.0, zorder=3)
@@ -77,15 +81,15 @@ def _outline(ax, world: Map) -> None:
     ax.set_aspect("equal")
 
 
-def _scenarios(rows: Sequence["TrialRow"]) -> list[str]:
+def _scenarios(rows: Sequence[TrialRow]) -> list[str]:
     return list(dict.fromkeys(r.scenario for r in rows))
 
 
-def _pick(rows: Sequence["TrialRow"], **match) -> list["TrialRow"]:
+def _pick(rows: Sequence[TrialRow], **match: Any) -> list[TrialRow]:
     return [r for r in rows if all(getattr(r, k) == v for k, v in match.items())]
 
 
-def draw_routes(path: Path, rows: Sequence["TrialRow"],
+def draw_routes(path: Path, rows: Sequence[TrialRow],
                 plans: Mapping[str, Mapping[str, PlanFile]], world: Map, *,
                 estimator: str = "robust") -> Path:
     """Fig. 1: one panel per scenario, its DE+casadi routes and the trial emitters."""
@@ -129,7 +133,7 @@ def draw_routes(path: Path, rows: Sequence["TrialRow"],
     return _save(fig, path)
 
 
-def draw_errors(path: Path, rows: Sequence["TrialRow"], *,
+def draw_errors(path: Path, rows: Sequence[TrialRow], *,
                 estimators: Sequence[str] = ("paper", "robust")) -> Path:
     """Fig. 2: error box plots per scenario and estimator, and success rates."""
     scenarios = _scenarios(rows)
@@ -188,7 +192,8 @@ def draw_errors(path: Path, rows: Sequence["TrialRow"], *,
     return _save(fig, path)
 
 
-def _logistic_curve(fit, var: str, grid: np.ndarray, sel: Sequence["TrialRow"]) -> np.ndarray:
+def _logistic_curve(fit: LogitFit, var: str, grid: np.ndarray,
+                    sel: Sequence[TrialRow]) -> np.ndarray:
     """P(success) along ``grid`` for ``var``, the other variable at its sample mean."""
     pt = np.full_like(grid, np.mean([r.pt_dbm for r in sel]))
     fg = np.full_like(grid, np.mean([r.f_hz / 1e9 for r in sel]))
@@ -200,11 +205,9 @@ def _logistic_curve(fit, var: str, grid: np.ndarray, sel: Sequence["TrialRow"]) 
     return 1.0 / (1.0 + np.exp(-z))
 
 
-def draw_power_freq(path: Path, rows: Sequence["TrialRow"], *,
+def draw_power_freq(path: Path, rows: Sequence[TrialRow], *,
                     estimators: Sequence[str] = ("paper", "robust")) -> Path:
     """Fig. 3: success against power and frequency per sensing mode, with logistic fits."""
-    from .report import fit_logit  # noqa: PLC0415 - statsmodels only here
-
     modes = list(dict.fromkeys(r.sensing for r in rows))
     fig = _new(12.0, 4.2 * len(modes) + 0.6)
     spec = {"pt_dbm": ("transmit power Pt (dBm)", np.linspace(20, 30, 6), 1.0),
@@ -269,15 +272,12 @@ def _cell_grid(world: Map, cells: int) -> tuple[np.ndarray, np.ndarray, np.ndarr
     return xe, ye, inside.reshape(cells, cells)
 
 
-def draw_fail_heatmap(path: Path, rows: Sequence["TrialRow"], world: Map, *,
+def draw_fail_heatmap(path: Path, rows: Sequence[TrialRow], world: Map, *,
                       estimators: Sequence[str] = ("paper", "robust"),
                       cells: int = HEATMAP_CELLS) -> Path:
     """Fig. 4: share of omni trials that fail per cell of a ``cells``×``cells`` grid over the
     map's bounding box, all omni configurations pooled; blank outside the map, grey where
     no emitter fell."""
-    from matplotlib import colormaps  # noqa: PLC0415
-    from matplotlib.colors import ListedColormap  # noqa: PLC0415
-
     xe, ye, inside = _cell_grid(world, cells)
     fig = _new(6.3 * len(estimators) + 1.2, 5.6, layout="constrained")
     # Reds without its near-white end, so a share of 0 still reads as "inside the map".
@@ -330,11 +330,13 @@ def draw_fail_heatmap(path: Path, rows: Sequence["TrialRow"], world: Map, *,
     return _save(fig, path)
 
 
-def draw_figures(out: str | Path, rows: Sequence["TrialRow"],
+def draw_figures(out: str | Path, rows: Sequence[TrialRow],
                  plans: Mapping[str, Mapping[str, PlanFile]], world: Map) -> list[Path]:
-    """Write the four figures into ``out``; returns their paths in PROTOCOL.md order."""
+    """Write the four figures into ``out``; returns their paths in the protocol's order
+    (:data:`studies.paper.spec.FIGURE_NAMES`)."""
     out = Path(out)
-    return [draw_routes(out / "fig1_routes.png", rows, plans, world),
-            draw_errors(out / "fig2_error.png", rows),
-            draw_power_freq(out / "fig3_power_freq.png", rows),
-            draw_fail_heatmap(out / "fig4_fail_heatmap.png", rows, world)]
+    routes, errors, power_freq, heatmap = (out / name for name in FIGURE_NAMES)
+    return [draw_routes(routes, rows, plans, world),
+            draw_errors(errors, rows),
+            draw_power_freq(power_freq, rows),
+            draw_fail_heatmap(heatmap, rows, world)]

@@ -1,17 +1,20 @@
 """Run a study's tasks in parallel, storing each result the moment it is done.
 
+Notes
+-----
 :func:`run_tasks` takes a picklable function of one task key, the keys, and a
-:class:`studies.store.ResultStore`.  Keys already in the store are skipped, so a study
-started again with the same store resumes without repeating a task; every other result is
-appended to the store as it arrives, so a kill loses at most the tasks in flight.
+:class:`studies.runner.store.ResultStore`.  Keys already in the store are skipped, so a
+study started again with the same store resumes without repeating a task; every other
+result is appended to the store as it arrives, so a kill loses at most the tasks in flight.
 
 Where the tasks run:
 
 - ``workers=1`` and no scheduler: in this process, one after another;
 - ``workers=K``: a pool of K local processes (spawned, so no solver state is shared by
-  fork).  A worker process that dies takes the pool down with it; the pool is rebuilt
-  and the unfinished tasks run again, up to ``max_restarts`` times.  An interrupt (or any
-  other error) terminates the workers at once instead of waiting for the tasks in flight;
+  fork; they ignore Ctrl-C, which the parent alone answers).  A worker process that dies
+  takes the pool down with it; the pool is rebuilt and the unfinished tasks run again, up
+  to ``max_restarts`` times.  An interrupt (or any other error) terminates the workers at
+  once instead of waiting for the tasks in flight;
 - ``scheduler="tcp://host:port"``: an existing Dask distributed cluster.  Its scheduler
   reruns a task whose worker died on another worker.
 
@@ -28,6 +31,7 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import Any
 
+from geometry.commandline import ignore_interrupts
 from geometry.errors import InputError, describe
 
 from .store import ResultStore, task_key
@@ -68,7 +72,7 @@ def connect_scheduler(address: str, *, timeout: float = SCHEDULER_TIMEOUT_S) -> 
         ``address`` is not a scheduler address, or no scheduler answers within ``timeout``.
     """
     if not isinstance(address, str) or "://" not in address:
-        raise InputError("--scheduler", "", "a Dask scheduler address such as "
+        raise InputError("connect_scheduler", "address", "a Dask scheduler address such as "
                          "tcp://host:8786", describe(address))
     from distributed import Client  # noqa: PLC0415 - only for cluster runs
 
@@ -76,13 +80,14 @@ def connect_scheduler(address: str, *, timeout: float = SCHEDULER_TIMEOUT_S) -> 
         return Client(address, timeout=timeout, set_as_default=False)
     except (OSError, TimeoutError, ValueError) as exc:
         reason = " ".join(str(exc).split()) or type(exc).__name__
-        raise InputError("--scheduler", "", f"a Dask scheduler answering at {address} "
-                         f"within {timeout:g} s", describe(reason, 120)) from None
+        raise InputError("connect_scheduler", "address",
+                         f"a Dask scheduler answering at {address} within {timeout:g} s",
+                         describe(reason, 120)) from None
 
 
 def _check_workers(workers: int) -> int:
     if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
-        raise InputError("--workers", "", "an integer >= 1", describe(workers))
+        raise InputError("run_tasks", "workers", "an integer >= 1", describe(workers))
     return workers
 
 
@@ -113,7 +118,21 @@ def run_tasks(fn: Callable[[Any], Any], keys: Iterable[Any], store: ResultStore,
     Returns
     -------
     dict
-        Canonical key text (:func:`studies.store.task_key`) to result, for every key.
+        Canonical key text (:func:`studies.runner.store.task_key`) to result, for every key.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from studies.runner.store import ResultStore
+    >>> folder = tempfile.TemporaryDirectory()
+    >>> store = ResultStore(Path(folder.name) / "tasks.jsonl", {"kind": "example"})
+    >>> run_tasks(abs, [-1, 2, -3], store)
+    {'-1': 1, '2': 2, '-3': 3}
+    >>> run_tasks(abs, [-1, 2, -3, 4], store, callback=lambda p: print(p.key, p.resumed))
+    4 3
+    {'-1': 1, '2': 2, '-3': 3, '4': 4}
+    >>> folder.cleanup()
     """
     ordered: dict[str, Any] = {}
     for key in keys:
@@ -149,7 +168,8 @@ def _run_pool(fn: Callable[[Any], Any], pending: Sequence[Any], store: ResultSto
         todo = [k for k in pending if k not in store]
         if not todo:
             return
-        pool = cf.ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=context)
+        pool = cf.ProcessPoolExecutor(max_workers=min(workers, len(todo)), mp_context=context,
+                                      initializer=ignore_interrupts)
         try:
             futures = {pool.submit(fn, key): key for key in todo}
             for future in cf.as_completed(futures):
