@@ -27,7 +27,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from bench_geometry import machine  # noqa: E402
 from geometry.planfile import load_plan  # noqa: E402
-from studies.simulate import SimOptions, simulate_log, write_log  # noqa: E402
+from studies.sim.simulate import SimOptions, simulate_log, write_log  # noqa: E402
 from studies.trials import draw_protocol_emitters  # noqa: E402
 
 DEFAULT = [ROOT / "benchmarks" / "plans" / f"{m}_tri_tri_sq_hex.yaml"

@@ -26,7 +26,7 @@ from geometry.planfile import load_plan  # noqa: E402
 from localize.logs import RssLog  # noqa: E402
 from localize.pipeline import localize  # noqa: E402
 from localize.solve import RobustSolver  # noqa: E402
-from studies.simulate import SimOptions, simulate_log  # noqa: E402
+from studies.sim.simulate import SimOptions, simulate_log  # noqa: E402
 from studies.trials import draw_protocol_emitters as draw_emitters  # noqa: E402
 
 DEFAULT = [ROOT / "benchmarks" / "plans" / f"{m}_tri_tri_sq_hex.yaml"

@@ -27,7 +27,7 @@ from localize.pipeline import localize
 from localize.solve import line_rows, paper_estimate
 from objectives import metrics
 from planner.plan import Plan, write_plan
-from studies.simulate import Emitter, SimOptions, simulate_log
+from studies.sim.simulate import Emitter, SimOptions, simulate_log
 
 WEIGHTS = (1, 1, 1, 1)
 SCENARIOS = [

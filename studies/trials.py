@@ -1,4 +1,4 @@
-"""Monte Carlo trials of the protocol (``docs/protocol.md``): emitter draws, one trial's fixes.
+"""Monte Carlo trials of the protocol (``docs/protocol.md``): emitter draws, a trial's fixes.
 
 Both the paper reproduction and the weight sweeps draw emitters with
 :func:`draw_protocol_emitters` and localize each simulated log with :func:`run_trial`, so

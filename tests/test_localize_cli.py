@@ -21,8 +21,8 @@ from localize.pipeline import Located, localize
 from localize.solve import RobustSolver
 from objectives import metrics
 from planner.plan import Plan, write_plan
-from studies.rf import observe, received_power_dbm
-from studies.simulate import Emitter, SimOptions, simulate_log, write_log
+from studies.sim.rf import observe, received_power_dbm
+from studies.sim.simulate import Emitter, SimOptions, simulate_log, write_log
 
 WEIGHTS = (1.0, 1.0, 1.0, 1.0)
 NOISE_FREE = SimOptions(noise_sigma_db=0.0)

@@ -17,7 +17,7 @@ from geometry.planfile import load_plan
 from localize.logs import RssLog
 from localize.pipeline import localize
 from localize.solve import RobustSolver
-from studies.simulate import SimOptions, simulate_log
+from studies.sim.simulate import SimOptions, simulate_log
 from studies.trials import draw_protocol_emitters
 
 ROOT = Path(__file__).resolve().parents[1]

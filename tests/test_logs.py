@@ -14,8 +14,8 @@ from geometry.commandline import cli_errors
 from geometry.errors import InputError
 from geometry.planfile import PlanFile
 from localize.logs import LOG_COLUMNS, RssLog, read_log
-from studies.simulate import LOG_COLUMNS as SIM_COLUMNS
-from studies.simulate import Emitter, SimOptions, simulate_log, write_log
+from studies.sim.simulate import LOG_COLUMNS as SIM_COLUMNS
+from studies.sim.simulate import Emitter, SimOptions, simulate_log, write_log
 
 HEADER = "robot,t,x,y,yaw,antenna,offset,rss_dbm"
 GOOD = ["r1,0.0,1.0,2.0,0.5,a0,0.5,-20.5",

@@ -17,7 +17,7 @@ from localize.logs import RssLog
 from geometry.errors import InputError
 from localize.peaks import BearingLine, PeakOptions, fit_peaks, paper_lines, robust_lines
 from localize.segments import Run as SegRun
-from studies.rf import observe, received_power_dbm
+from studies.sim.rf import observe, received_power_dbm
 
 GAIN_DBI = 8.0
 G = 10.0 ** (GAIN_DBI / 10.0)
@@ -339,7 +339,7 @@ def test_bad_parameters_raise(field, value) -> None:
 
 def _shadowed_peak_z(shadowing_prior: float, n_fields: int = 120) -> np.ndarray:
     """(peak − foot)/peak_se of omni edge fits under fields of 1.5 dB, 5 m shadowing."""
-    from studies.simulate import ShadowingField
+    from studies.sim.channel import ShadowingField
 
     log, runs = edge_log((0, 0), (12, 0), (6.0, 4.0))
     xy = np.stack([log.x, log.y], axis=-1)

@@ -13,7 +13,7 @@ from geometry import Patrol, Sensing, map_from_polygons
 from geometry.planfile import PlanFile
 from localize.logs import RssLog, read_log
 from localize.segments import EDGE, TURN, Run, segment_log
-from studies.simulate import Emitter, SimOptions, simulate_log, write_log
+from studies.sim.simulate import Emitter, SimOptions, simulate_log, write_log
 
 END_TOL = 0.15  # m, fitted edge ends and turn apexes against the true vertices
 HEADING_TOL_CLEAN = math.radians(0.01)  # noise-free: the fit is exact up to rounding

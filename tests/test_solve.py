@@ -26,8 +26,8 @@ from localize.solve import (
     paper_estimate,
     paper_solve,
 )
-from studies.simulate import Emitter, SimOptions, simulate_log
-from studies.traversal import traverse
+from studies.sim.simulate import Emitter, SimOptions, simulate_log
+from studies.sim.traversal import traverse
 
 EXACT = 1e-9
 SOLVER_TOL = 1e-6

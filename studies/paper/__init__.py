@@ -1,4 +1,4 @@
-"""``run-study paper``: the seed paper's reproduction as ``docs/protocol.md`` fixes it.
+"""``run-study paper``: the seed paper's reproduction, as ``docs/protocol.md`` fixes it.
 
 - :mod:`studies.paper.spec`: scenarios, settings (:class:`PaperStudy`, :class:`Budgets`),
   the row type, file names and the paper's numbers;

@@ -1,4 +1,4 @@
-"""The paper study's four figures (``docs/protocol.md``, "Report"), drawn on the Agg canvas.
+"""The paper study's four figures (``docs/protocol.md``, "Report") on the Agg canvas.
 
 - ``fig1_routes.png``: the 8 scenarios' DE+casadi routes with the trial emitters, marked by
   the robust estimator's success;

@@ -1,5 +1,6 @@
-"""Which of the seed paper's findings hold: each claim judged from the study's numbers by
-a stated rule, on each (planner, estimator) variant.
+"""Which of the seed paper's findings hold, each judged from the study's numbers by a rule.
+
+Every claim is judged on each (planner, estimator) variant.
 
 Notes
 -----
@@ -113,7 +114,8 @@ def _failures_concentrated(fail: np.ndarray, where: np.ndarray
 
 
 def _fisher_greater(fail_a: int, n_a: int, fail_b: int, n_b: int) -> float:
-    # scipy.stats takes about a second to import; only the report's tests need it.
+    # scipy.stats takes about a second to import; only the periphery and corner
+    # findings need it.
     from scipy.stats import fisher_exact  # noqa: PLC0415
 
     if n_a == 0 or n_b == 0:

@@ -1,10 +1,10 @@
-"""``report.md`` of the paper study: tables, the paper's numbers beside ours, the logistic
-regression, and which of the paper's findings hold, each decided from the numbers.
+"""``report.md`` of the paper study, written from its numbers.
 
-Everything here is a function of the trial rows (:class:`studies.paper.spec.TrialRow`), the
-stored plan records and the study settings; the only prose written unconditionally is the
-description of the protocol and of the rules by which a finding is judged
-(:mod:`studies.paper.findings`).
+The report holds tables, the paper's numbers beside ours, the logistic regression, and
+which of the paper's findings hold, each decided from the numbers.  Everything here is a
+function of the trial rows (:class:`studies.paper.spec.TrialRow`), the stored plan records
+and the study settings; the only prose written unconditionally is the description of the
+protocol and of the rules by which a finding is judged (:mod:`studies.paper.findings`).
 """
 
 from __future__ import annotations
@@ -76,6 +76,8 @@ def _command(study: PaperStudy) -> str:
 
 def _title(study: PaperStudy) -> list[str]:
     """The title, and the command and version that wrote the report."""
+    # report.md is a generated output kept byte for byte: its wording stays as written,
+    # including the protocol's old file name.
     cmd = _command(study)
     L: list[str] = []
     L += ["# Paper reproduction: Morris, Pelham and Hunt, *Spatially Intelligent Patrol "

@@ -1,8 +1,8 @@
-"""What the paper study is: its scenarios, settings, row type, file names and the paper's
-numbers, as ``docs/protocol.md`` fixes them.
+"""What the paper study is: scenarios, settings, row type, file names, the paper's numbers.
 
-The study's tasks (:mod:`studies.paper.tasks`), its run (:mod:`studies.paper.run`), its
-report and its figures all read their constants from here.
+They are as ``docs/protocol.md`` fixes them.  The study's tasks (:mod:`studies.paper.tasks`),
+its run (:mod:`studies.paper.run`), its report and its figures all read their constants
+from here.
 """
 
 from __future__ import annotations

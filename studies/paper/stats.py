@@ -1,5 +1,8 @@
-"""The paper study's statistics: success and error per scenario, and the logistic
-regression of success on power and frequency."""
+"""The paper study's statistics: success and error, and the logistic regression of success.
+
+:func:`summarize` gives success and error statistics per scenario and variant;
+:func:`fit_logit` regresses success on the emitter's power and frequency.
+"""
 
 from __future__ import annotations
 

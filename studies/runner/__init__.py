@@ -1,5 +1,6 @@
-"""The study task runner: independent tasks run locally or on Dask, each result stored
-the moment it is done, so a killed study resumes.
+"""The study task runner: independent tasks run locally or on Dask, each result kept.
+
+Each result is stored the moment it is done, so a killed study resumes.
 
 - :mod:`studies.runner.store`: the append-only results store (:class:`ResultStore`);
 - :mod:`studies.runner.execute`: :func:`run_tasks` over a local process pool or a Dask

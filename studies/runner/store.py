@@ -1,4 +1,4 @@
-"""An append-only store of finished study tasks, so that a killed study resumes where it was.
+"""An append-only store of finished study tasks, so that a killed study resumes.
 
 Notes
 -----
@@ -108,10 +108,10 @@ class ResultStore:
     (True, False)
     >>> ResultStore(store.path, {"kind": "example", "seed": 0}).get(["task", 1])
     {'x': 1.5}
-    >>> ResultStore(store.path, {"kind": "example", "seed": 1})
+    >>> ResultStore(store.path, {"kind": "example", "seed": 1})  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    geometry.errors.InputError: ResultStore: tasks.jsonl: expected results of the same study (same protocol, options and seed), found seed = 0 (this run: 1)
+    geometry.errors.InputError: ResultStore: tasks.jsonl: ... found seed = 0 (this run: 1)
     >>> folder.cleanup()
     """
 

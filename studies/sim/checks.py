@@ -24,10 +24,10 @@ def finite_number(owner: str, name: str, value: float, *, low: float | None = No
     --------
     >>> finite_number("SimOptions", "dropout", 0.25, low=0.0, high=1.0)
     0.25
-    >>> finite_number("SimOptions", "dropout", 1.0, low=0.0, high=1.0)
+    >>> finite_number("SimOptions", "dropout", 1.0, low=0.0, high=1.0)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    geometry.errors.InputError: SimOptions: dropout: expected a finite number >= 0 and < 1, found 1.0
+    geometry.errors.InputError: SimOptions: dropout: expected a finite number >= 0 and < 1, ...
     """
     try:
         v = float(value)

@@ -188,12 +188,10 @@ def simulate_lines_batch(
     if em.ndim != 2 or em.shape[1] != 2:
         raise ValueError(f"emitters must have shape (E, 2), got {em.shape}")
     poses = traverse(patrol, edge_step=edge_step, turn_step=turn_step)
-    n_ant = off.size
-    n_lines = poses.n_segments * n_ant
-    bounds = poses.bounds
+    n_lines = poses.n_segments * off.size
     rx = poses.xy[None, :, None, :]  # (1, N, 1, 2)
     boresight = (poses.yaw[:, None] + off[None, :])[None]  # (1, N, A)
-    turn = np.full(n_ant, np.pi / 2) if omni else off
+    turn = np.full(off.size, np.pi / 2) if omni else off
     directions = np.full((em.shape[0], n_lines), np.nan)
     points = np.full((em.shape[0], n_lines, 2), np.nan)
     for c0 in range(0, em.shape[0], int(chunk_size)):
@@ -201,21 +199,31 @@ def simulate_lines_batch(
         power = received_power_dbm(rx, chunk[:, None, None, :], pt_dbm=pt_dbm, freq_hz=freq_hz,
                                    boresight=boresight, gain_dbi=gain_dbi)
         read = np.asarray(observe(power, sensitivity_dbm=sensitivity_dbm))  # (C, N, A)
-        for s in range(poses.n_segments):
-            b0, b1 = int(bounds[s]), int(bounds[s + 1])
-            if omni and poses.kind[b0] != "edge":
-                continue
-            sub = read[:, b0:b1, :]
-            missing = np.isnan(sub)
-            j = np.argmax(np.where(missing, -np.inf, sub), axis=1)  # (C, A), first on ties
-            ok = ~missing.all(axis=1) & (j > 0) & (j < b1 - b0 - 1)
-            i = b0 + j
-            phi = np.asarray(wrap_angle(poses.yaw[i] + turn[None, :]))
-            cols = slice(s * n_ant, (s + 1) * n_ant)
-            directions[c0:c0 + chunk.shape[0], cols] = np.where(ok, phi, np.nan)
-            points[c0:c0 + chunk.shape[0], cols, 0] = np.where(ok, poses.x[i], np.nan)
-            points[c0:c0 + chunk.shape[0], cols, 1] = np.where(ok, poses.y[i], np.nan)
+        rows = slice(c0, c0 + chunk.shape[0])
+        _fill_lines(read, poses, omni, turn, directions[rows], points[rows])
     return directions, points
+
+
+def _fill_lines(read: np.ndarray, poses: Poses, omni: bool, turn: np.ndarray,
+                directions: np.ndarray, points: np.ndarray) -> None:
+    """The lines of one chunk of emitters: ``read`` (C, N, A) readings into the (C, L)
+    ``directions`` and (C, L, 2) ``points`` (views of the whole arrays)."""
+    n_ant = read.shape[2]
+    bounds = poses.bounds
+    for s in range(poses.n_segments):
+        b0, b1 = int(bounds[s]), int(bounds[s + 1])
+        if omni and poses.kind[b0] != "edge":
+            continue
+        sub = read[:, b0:b1, :]
+        missing = np.isnan(sub)
+        j = np.argmax(np.where(missing, -np.inf, sub), axis=1)  # (C, A), first on ties
+        ok = ~missing.all(axis=1) & (j > 0) & (j < b1 - b0 - 1)
+        i = b0 + j
+        phi = np.asarray(wrap_angle(poses.yaw[i] + turn[None, :]))
+        cols = slice(s * n_ant, (s + 1) * n_ant)
+        directions[:, cols] = np.where(ok, phi, np.nan)
+        points[:, cols, 0] = np.where(ok, poses.x[i], np.nan)
+        points[:, cols, 1] = np.where(ok, poses.y[i], np.nan)
 
 
 def count_independent(directions: ArrayLike, theta_min: float) -> np.ndarray:

@@ -1,5 +1,6 @@
-"""The simulator's RSS log: every robot of a plan driven around its patrol, read as a
-receiver would, in the log format real robots write.
+"""The simulator's RSS log: every robot of a plan driven around its patrol and heard.
+
+The log has the format real robots write.
 
 Notes
 -----
@@ -168,10 +169,10 @@ class SimOptions:
     >>> options = SimOptions(shadowing_db=2.0, laps=3)
     >>> options.noise_sigma_db, options.sensitivity_dbm, options.laps
     (0.5, -30.0, 3)
-    >>> SimOptions(dropout=1.0)
+    >>> SimOptions(dropout=1.0)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    geometry.errors.InputError: SimOptions: dropout: expected a finite number >= 0 and < 1, found 1.0
+    geometry.errors.InputError: SimOptions: dropout: expected a finite number >= 0 and < 1, ...
     """
 
     noise_sigma_db: float = 0.5

@@ -35,10 +35,10 @@ def _solver() -> RobustSolver:
     """This thread's RobustSolver, as a fresh one would be.
 
     Compiling the cvxpy problem takes a noticeable fraction of a task, so it is kept per
-    worker thread (cvxpy problems are not thread-safe; a Dask worker runs several threads).  A solver grows its
-    problem when a log has many lines, and a larger (zero-padded) problem can give a
-    slightly different optimum: a grown one is replaced so that every task starts alike
-    and its result depends on its key alone.
+    worker thread (cvxpy problems are not thread-safe; a Dask worker runs several threads).
+    A solver grows its problem when a log has many lines, and a larger (zero-padded)
+    problem can give a slightly different optimum: a grown one is replaced so that every
+    task starts alike and its result depends on its key alone.
     """
     solver = getattr(_LOCAL, "solver", None)
     if solver is None or solver.max_lines != _LOCAL.initial_lines:

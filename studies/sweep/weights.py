@@ -52,7 +52,8 @@ def _grid_axis(spec: str, field: str) -> list[float]:
         raise InputError("parse_grid", field, "count to be an integer >= 1",
                          describe(pieces[2].strip())) from None
     if count < 1 or count > MAX_WEIGHT_VECTORS:
-        raise InputError("parse_grid", field, f"count to be an integer in [1, {MAX_WEIGHT_VECTORS}]",
+        raise InputError("parse_grid", field,
+                         f"count to be an integer in [1, {MAX_WEIGHT_VECTORS}]",
                          describe(pieces[2].strip()))
     if count == 1 and start != stop:
         raise InputError("parse_grid", field, "count >= 2 for a range (or start == stop)",
@@ -88,10 +89,10 @@ def parse_grid(text: str, *, defaults: Sequence[float] = DEFAULT_WEIGHTS) -> lis
     --------
     >>> parse_grid("w1=1:3:3, w4=0.5")
     [(1.0, 1.0, 1.0, 0.5), (2.0, 1.0, 1.0, 0.5), (3.0, 1.0, 1.0, 0.5)]
-    >>> parse_grid("w5=1")
+    >>> parse_grid("w5=1")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    geometry.errors.InputError: parse_grid: part 1 ('w5=1'): expected wK=start:stop:count or wK=value with K in 1..4, found 'w5=1'
+    geometry.errors.InputError: parse_grid: part 1 ('w5=1'): expected wK=start:stop:count ...
     """
     if not isinstance(text, str) or not text.strip():
         raise InputError("parse_grid", "", "comma-separated parts wK=start:stop:count or "
