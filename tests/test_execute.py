@@ -26,6 +26,7 @@ def _values(store):
     return sorted((tuple(k), v["value"]) for k, v in store.items())
 
 
+@pytest.mark.slow
 def test_serial_and_pool_agree_and_resume_skips_done(tmp_path):
     serial = ResultStore(tmp_path / "a.jsonl", HEADER)
     seen = []
@@ -42,6 +43,7 @@ def test_serial_and_pool_agree_and_resume_skips_done(tmp_path):
     assert _values(ResultStore(tmp_path / "b.jsonl", HEADER)) == _values(serial)
 
 
+@pytest.mark.slow
 def test_dead_worker_task_runs_again(tmp_path):
     store = ResultStore(tmp_path / "c.jsonl", HEADER)
     run_tasks(functools.partial(die_once, str(tmp_path)), KEYS, store, workers=2)
@@ -64,6 +66,7 @@ def test_bad_scheduler_address():
         connect_scheduler("localhost")
 
 
+@pytest.mark.slow
 def test_dask_local_cluster_survives_a_dead_worker(tmp_path):
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
@@ -93,6 +96,7 @@ except KeyboardInterrupt:
 """
 
 
+@pytest.mark.slow
 def test_interrupt_stops_the_pool_without_waiting_for_running_tasks(tmp_path):
     # SIGINT to the parent alone (as `kill -INT` sends it; a terminal's Ctrl-C also reaches
     # the workers): before the fix the pool waited for both 120 s tasks.

@@ -69,6 +69,7 @@ def _read_csv(path: Path) -> tuple[list[str], list[dict[str, str]]]:
 # --------------------------------------------------------------------------- end to end
 
 
+@pytest.mark.slow
 def test_files_columns_and_paired_emitters(full_run):
     out = full_run
     header, rows = _read_csv(out / "results.csv")
@@ -115,6 +116,7 @@ def test_files_columns_and_paired_emitters(full_run):
             assert img.format == "PNG" and img.size[0] >= 800 and img.size[1] >= 400
 
 
+@pytest.mark.slow
 def test_same_seed_interrupted_and_resumed_gives_identical_results(full_run, tmp_path):
     """A second run of the same seed, resumed in the plan stage, interrupted in the trial
     stage and resumed again, writes the same results.csv and plans.  To keep the test cheap
@@ -150,6 +152,7 @@ def test_same_seed_interrupted_and_resumed_gives_identical_results(full_run, tmp
             assert (out / rel).read_bytes() == (full_run / rel).read_bytes()
 
 
+@pytest.mark.slow
 def test_sigkilled_run_resumes_to_the_same_results(full_run, tmp_path):
     out = tmp_path / "killed"
     out.mkdir()
@@ -202,6 +205,7 @@ def _one_line_error(capsys, argv: list[str]) -> str:
     return err
 
 
+@pytest.mark.slow
 def test_zero_trials_through_the_command(tmp_path):
     out = tmp_path / "never"
     res = subprocess.run(_command("--trials", "0", "--out", str(out)), env=_env(),
@@ -222,6 +226,7 @@ def test_unwritable_out(tmp_path, capsys):
     assert blocker.read_bytes() == b"keep me\n"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("argv,named", [
     (["--seed", "1"], "seed"),
     (["--trials", "4"], "trials"),
@@ -267,6 +272,7 @@ def test_bad_arguments(tmp_path, capsys, argv):
 # --------------------------------------------------------------------------- the report
 
 
+@pytest.mark.slow
 def test_report_verdicts_follow_the_numbers(full_run):
     # Rewrite the study's rows so that directional always fails: the report must then say
     # the directional-beats-omni finding does not hold (no hard-coded verdicts).

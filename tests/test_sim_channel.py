@@ -12,6 +12,7 @@ from studies.sim.channel import ShadowingField, emitter_off
 EXACT = 1e-9
 
 
+@pytest.mark.slow
 def test_shadowing_field_statistics() -> None:
     sigma, corr = 3.0, 5.0
     field = ShadowingField(sigma, corr, np.random.default_rng(1))

@@ -281,6 +281,7 @@ def test_batch_omni_has_no_turn_lines():
     assert np.isfinite(d[:, 0::2]).sum() > 100
 
 
+@pytest.mark.slow
 def test_batch_speed_hexagon_3000_emitters():
     patrol = Patrol("hex", (0.0, 0.0), 0.0, 12.0)
     emitters = np.random.default_rng(3).uniform(-30, 30, (3000, 2))

@@ -326,6 +326,7 @@ def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess:
                           capture_output=True, text=True, timeout=60)
 
 
+@pytest.mark.slow
 def test_cli_end_to_end(omni, tmp_path) -> None:
     out = tmp_path / "logs" / "log.csv"
     r = _cli("simulate", "--plan", omni.source, "--emitter", "9,11", "--pt", "23",
@@ -344,6 +345,7 @@ def test_cli_end_to_end(omni, tmp_path) -> None:
     assert out.read_bytes() == ref.read_bytes()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("args,needle", [
     (["--emitter", "1"], "--emitter"),
     (["--plan", "missing.yaml"], "missing.yaml"),

@@ -104,6 +104,7 @@ def test_samples_bad_n(n):
 # --------------------------------------------------------------------------- end to end
 
 
+@pytest.mark.slow
 def test_tiny_sweep_end_to_end(reference):
     rows = _rows(reference)
     assert tuple(rows[0].keys()) == CSV_COLUMNS
@@ -128,6 +129,7 @@ def test_tiny_sweep_end_to_end(reference):
     assert [p.shape for p in plan.patrols] == ["sq", "tri"]
 
 
+@pytest.mark.slow
 def test_local_cluster_gives_the_same_sweep(reference, square_map, cluster, tmp_path):
     out = tmp_path / "dask"
     assert main(_sweep(square_map, out, "--grid", GRID,
@@ -135,6 +137,7 @@ def test_local_cluster_gives_the_same_sweep(reference, square_map, cluster, tmp_
     assert _without_time(_rows(out)) == _without_time(_rows(reference))
 
 
+@pytest.mark.slow
 def test_killed_sweep_resumes_to_the_uninterrupted_result(reference, square_map, tmp_path):
     out = tmp_path / "killed"
     cmd = [sys.executable, "-c", "import sys; from studies.cli import main; "
@@ -162,6 +165,7 @@ def test_killed_sweep_resumes_to_the_uninterrupted_result(reference, square_map,
     assert len(keys) == 2 and len(set(keys)) == 2  # nothing repeated
 
 
+@pytest.mark.slow
 def test_worker_killed_mid_study_still_completes(reference, square_map, cluster, tmp_path):
     from distributed import Client
 
@@ -247,6 +251,7 @@ def test_missing_map_exit_2(tmp_path, capsys):
     assert err.count("\n") == 1 and "nope.yaml" in err and not out.exists()
 
 
+@pytest.mark.slow
 def test_unreachable_scheduler_fails_fast(square_map, tmp_path):
     out = tmp_path / "never"
     cmd = [sys.executable, "-c", "import sys; from studies.cli import main; "
@@ -260,6 +265,7 @@ def test_unreachable_scheduler_fails_fast(square_map, tmp_path):
     assert "Traceback" not in done.stderr and not out.exists()
 
 
+@pytest.mark.slow
 def test_out_of_another_study_is_refused_untouched(reference, square_map, tmp_path, capsys):
     out = tmp_path / "other"
     shutil.copytree(reference, out)

@@ -28,7 +28,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from geometry import Map, load_map
 from geometry.atomic import atomic_write_text
@@ -41,6 +41,9 @@ from .results import results_csv_text, trial_rows
 from .spec import (OUTPUT_NAMES, PLANNERS, REPORT_NAME, RESULTS_NAME, SCENARIOS, STORE_NAME,
                    PaperStudy, TrialRow, planner_folder)
 from .tasks import TrialContext, plan_from_text, plan_task, study_emitters, trial_task
+
+if TYPE_CHECKING:  # distributed loads late, for cluster runs only
+    from distributed import Client
 
 __all__ = ["StageProgress", "StudyRun", "check_out", "run_paper_study"]
 
@@ -106,7 +109,7 @@ Progress = Callable[[StageProgress], None]
 
 
 def _stage(stage: str, fn: Callable[[Any], Any], keys: list[Any], store: ResultStore, *,
-           workers: int, scheduler: Any, progress: Progress | None) -> int:
+           workers: int, scheduler: str | Client | None, progress: Progress | None) -> int:
     stored = sum(1 for k in keys if k in store)
     if progress is not None:
         progress(StageProgress(stage, stored, len(keys)))
@@ -146,7 +149,8 @@ def _draw_figures(out: Path, rows: list[TrialRow], texts: dict[str, str],
 
 
 def run_paper_study(study: PaperStudy, out: str | Path, *, workers: int = 1,
-                    scheduler: Any = None, progress: Progress | None = None) -> StudyRun:
+                    scheduler: str | Client | None = None,
+                    progress: Progress | None = None) -> StudyRun:
     """Run (or resume) the paper study into ``out`` and write its files.
 
     Parameters

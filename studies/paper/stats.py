@@ -111,10 +111,6 @@ def fit_logit(rows: Sequence[TrialRow], sensing: str, planner: str,
     >>> fit_logit(rows, "omni", "de", "paper").reason
     'all 5 trials succeeded'
     """
-    # statsmodels is heavy (seconds to import) and only the report and Fig. 3 fit.
-    import statsmodels.api as sm  # noqa: PLC0415
-    from statsmodels.tools import sm_exceptions as sme  # noqa: PLC0415
-
     sel = select(rows, sensing=sensing, planner=planner, estimator=estimator)
     n = len(sel)
     y = np.array([float(r.success) for r in sel])
@@ -127,6 +123,11 @@ def fit_logit(rows: Sequence[TrialRow], sensing: str, planner: str,
         return nope(f"only {n} trials")
     if k in (0, n):
         return nope(f"all {n} trials {'succeeded' if k == n else 'failed'}")
+    # statsmodels is heavy (seconds to import) and only the report and Fig. 3 fit; a
+    # degenerate sample is told apart without it.
+    import statsmodels.api as sm  # noqa: PLC0415
+    from statsmodels.tools import sm_exceptions as sme  # noqa: PLC0415
+
     x = np.column_stack([np.ones(n), [r.pt_dbm for r in sel],
                          [r.f_hz / 1e9 for r in sel]])
     with warnings.catch_warnings():

@@ -29,12 +29,15 @@ import multiprocessing
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from geometry.commandline import ignore_interrupts
 from geometry.errors import InputError, describe
 
 from .store import ResultStore, task_key
+
+if TYPE_CHECKING:  # distributed loads late, for cluster runs only
+    from distributed import Client
 
 __all__ = ["TaskProgress", "run_tasks", "connect_scheduler", "SCHEDULER_TIMEOUT_S"]
 
@@ -63,7 +66,7 @@ class TaskProgress:
     resumed: int
 
 
-def connect_scheduler(address: str, *, timeout: float = SCHEDULER_TIMEOUT_S) -> Any:
+def connect_scheduler(address: str, *, timeout: float = SCHEDULER_TIMEOUT_S) -> Client:
     """A ``distributed.Client`` on the scheduler at ``address``.
 
     Raises
@@ -92,7 +95,7 @@ def _check_workers(workers: int) -> int:
 
 
 def run_tasks(fn: Callable[[Any], Any], keys: Iterable[Any], store: ResultStore, *,
-              workers: int = 1, scheduler: str | Any | None = None,
+              workers: int = 1, scheduler: str | Client | None = None,
               callback: Callable[[TaskProgress], None] | None = None,
               max_restarts: int = 3) -> dict[str, Any]:
     """Run ``fn(key)`` for every key not yet in ``store`` and store each result.
@@ -205,7 +208,7 @@ def _stop_workers(pool: cf.ProcessPoolExecutor) -> None:
         process.join(timeout=5.0)
 
 
-def _run_dask(fn: Callable[[Any], Any], pending: Sequence[Any], scheduler: Any,
+def _run_dask(fn: Callable[[Any], Any], pending: Sequence[Any], scheduler: str | Client,
               record: Callable[[Any, Any], None]) -> None:
     from distributed import as_completed  # noqa: PLC0415 - only for cluster runs
 

@@ -11,7 +11,7 @@ import threading
 import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -24,6 +24,9 @@ from planner.plan import dump_plan
 from ..runner import ResultStore, TaskProgress, run_tasks
 from ..trials import draw_protocol_emitters, run_trial
 from .spec import ESTIMATOR, STORE_NAME, SweepRow, SweepSpec
+
+if TYPE_CHECKING:  # distributed loads late, for cluster runs only
+    from distributed import Client
 
 __all__ = ["SweepTask", "open_store", "run_sweep", "stored_rows"]
 
@@ -123,7 +126,7 @@ def stored_rows(spec: SweepSpec, store: ResultStore) -> list[SweepRow]:
 
 
 def run_sweep(spec: SweepSpec, store: ResultStore, *, workers: int = 1,
-              scheduler: str | Any | None = None,
+              scheduler: str | Client | None = None,
               callback: Callable[[TaskProgress], None] | None = None) -> list[SweepRow]:
     """Run every task of ``spec`` not yet in ``store``; return all rows, sorted.
 
