@@ -57,6 +57,7 @@ def _table(header: Sequence[str], body: Sequence[Sequence[str]]) -> list[str]:
 def _pvalue(p: float) -> str:
     return "< 0.001" if p < 1e-3 else f"{p:.3f}"
 
+
 def _command(study: PaperStudy) -> str:
     """The ``run-study paper`` command line that gives this study (defaults left out)."""
     b = study.budgets
