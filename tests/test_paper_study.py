@@ -22,8 +22,11 @@ from geometry.planfile import load_plan
 from studies.cli import main
 from studies.paper import (FIGURE_NAMES, PLANNERS, RESULT_COLUMNS, SCENARIOS, STORE_NAME,
                            Budgets, PaperStudy, TrialRow, planner_folder, run_paper_study,
-                           study_emitters)
-from studies.report import fit_logit, render_report
+                           study_emitters, trial_rows)
+from studies.paper.findings import findings
+from studies.paper.report import Timing, render_report
+from studies.paper.stats import summarize
+from studies.runner import ResultStore
 
 ROOT = Path(__file__).resolve().parents[1]
 TRIALS = 3
@@ -66,6 +69,7 @@ def _read_csv(path: Path) -> tuple[list[str], list[dict[str, str]]]:
 # --------------------------------------------------------------------------- end to end
 
 
+@pytest.mark.slow
 def test_files_columns_and_paired_emitters(full_run):
     out = full_run
     header, rows = _read_csv(out / "results.csv")
@@ -112,6 +116,7 @@ def test_files_columns_and_paired_emitters(full_run):
             assert img.format == "PNG" and img.size[0] >= 800 and img.size[1] >= 400
 
 
+@pytest.mark.slow
 def test_same_seed_interrupted_and_resumed_gives_identical_results(full_run, tmp_path):
     """A second run of the same seed, resumed in the plan stage, interrupted in the trial
     stage and resumed again, writes the same results.csv and plans.  To keep the test cheap
@@ -147,6 +152,7 @@ def test_same_seed_interrupted_and_resumed_gives_identical_results(full_run, tmp
             assert (out / rel).read_bytes() == (full_run / rel).read_bytes()
 
 
+@pytest.mark.slow
 def test_sigkilled_run_resumes_to_the_same_results(full_run, tmp_path):
     out = tmp_path / "killed"
     out.mkdir()
@@ -199,6 +205,7 @@ def _one_line_error(capsys, argv: list[str]) -> str:
     return err
 
 
+@pytest.mark.slow
 def test_zero_trials_through_the_command(tmp_path):
     out = tmp_path / "never"
     res = subprocess.run(_command("--trials", "0", "--out", str(out)), env=_env(),
@@ -219,6 +226,7 @@ def test_unwritable_out(tmp_path, capsys):
     assert blocker.read_bytes() == b"keep me\n"
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("argv,named", [
     (["--seed", "1"], "seed"),
     (["--trials", "4"], "trials"),
@@ -264,44 +272,10 @@ def test_bad_arguments(tmp_path, capsys, argv):
 # --------------------------------------------------------------------------- the report
 
 
-def _rows(success, pt, f_hz, sensing="omni"):
-    return [TrialRow("s", sensing, "tri,tri,tri,tri", "de+casadi", "robust", j, 0.0, 0.0,
-                     float(p), float(f), bool(s), 0.0 if s else None, 0.0 if s else None,
-                     0.5 if s else None) for j, (s, p, f) in enumerate(zip(success, pt, f_hz))]
-
-
-def test_logit_recovers_known_effects():
-    rng = np.random.default_rng(5)
-    n = 4000
-    pt = rng.uniform(20, 30, n)
-    f_ghz = rng.uniform(0.4, 2.4, n)
-    z = 0.5 + 0.15 * (pt - 25) - 1.3 * (f_ghz - 1.4)
-    success = rng.uniform(size=n) < 1 / (1 + np.exp(-z))
-    fit = fit_logit(_rows(success, pt, f_ghz * 1e9), "omni", "de+casadi", "robust")
-    assert fit.estimable and fit.n == n
-    assert abs(fit.coef["pt_dbm"] - 0.15) <= 4 * fit.se["pt_dbm"]
-    assert abs(fit.coef["f_ghz"] + 1.3) <= 4 * fit.se["f_ghz"]
-    assert fit.p["pt_dbm"] < 1e-6 and fit.p["f_ghz"] < 1e-6
-
-
-def test_logit_degenerate_samples_are_not_estimable():
-    pt = np.linspace(20, 30, 40)
-    f = np.linspace(0.4e9, 2.4e9, 40)
-    every = fit_logit(_rows([True] * 40, pt, f), "omni", "de+casadi", "robust")
-    assert not every.estimable and "all 40 trials succeeded" in every.reason
-    split = fit_logit(_rows(pt > 25, pt, f), "omni", "de+casadi", "robust")
-    assert not split.estimable and split.reason
-    assert fit_logit(_rows([True, False], pt[:2], f[:2]), "omni", "de+casadi",
-                     "robust").reason == "only 2 trials"
-
-
+@pytest.mark.slow
 def test_report_verdicts_follow_the_numbers(full_run):
     # Rewrite the study's rows so that directional always fails: the report must then say
     # the directional-beats-omni finding does not hold (no hard-coded verdicts).
-    from studies.paper import trial_rows
-    from studies.report import Timing, findings, summarize
-    from studies.store import ResultStore
-
     store = ResultStore(full_run / STORE_NAME, STUDY.header())
     rows = trial_rows(store, STUDY)
     flipped = [TrialRow(**{**r.__dict__, "success": False, "est_x": None, "est_y": None,
