@@ -72,17 +72,17 @@ FLAGS = {
     "sample_weights.n": "--samples", "open_store.out": "--out",
     # both studies
     "run_tasks.workers": "--workers", "connect_scheduler.address": "--scheduler",
+    "parse_shapes.shapes": "--shapes",
 }
 
 #: Error sources whose field is a place inside one flag's value (a part of ``--grid``, the
-#: store file in ``--out``, a configuration of ``--weights``, an item of ``--shapes``): the
+#: store file in ``--out``, a configuration of ``--weights``): the
 #: flag replaces the source and the field stays, since :func:`cli_errors` keeps only the
 #: flag of a keyword.
 LOCATED = {
     "parse_grid": "--grid",
     "ResultStore": "--out",
     "PaperStudy.weights": "--weights",
-    "parse_shapes": "--shapes",
     "check_fits": "--shapes",
 }
 
