@@ -1,4 +1,8 @@
-"""Patrol design: the global search, the optional casadi refinement, and the resulting plan."""
+"""Patrol design: the global search, the optional casadi refinement, and the resulting plan.
+
+:func:`design` is the planner's facade; :class:`DesignOptions` holds its knobs and
+:class:`DesignResult` what it found.
+"""
 
 from __future__ import annotations
 
@@ -7,65 +11,110 @@ from dataclasses import dataclass
 
 import shapely
 
-from geometry import Map, Sensing
-from geometry.errors import InputError, describe
+from geometry import InputError, Map, Sensing
+from geometry.errors import describe
 from geometry.sensing import MIN_EDGE_LENGTH, SHAPE_SIDES
 from geometry.shapes import circumradius
-from objectives import PatrolObjective
+from objectives import Metrics, PatrolObjective
 
 from .plan import Plan
 from .search import Progress, SearchResult, search_de
 
-__all__ = ["DEFAULT_WEIGHTS", "DesignOptions", "DesignResult", "check_fits", "default_init",
-           "default_maxiter", "design",
-           "fits_map"]
+__all__ = ["DEFAULT_WEIGHTS", "REFINEMENTS", "DesignOptions", "DesignResult", "check_fits",
+           "default_init", "default_maxiter", "design", "fits_map"]
 
 
-#: plan-routes' default weights w1..w4 of ``f = −w1·α + w2·β − w3·γ − w4·δ + η``.
-DEFAULT_WEIGHTS = (2.0, 1.0, 1.0, 0.25)
+#: The default weights w1..w4 of ``f = −w1·α + w2·β − w3·γ − w4·δ + η`` (plan-routes'
+#: ``--weights``).  α counts twice: a robot that triangulates alone does not depend on
+#: the others being heard; δ only breaks ties between layouts of similar coverage.
+DEFAULT_WEIGHTS: tuple[float, float, float, float] = (2.0, 1.0, 1.0, 0.25)
 
 
 def default_maxiter(sensing: Sensing) -> int:
-    """Generations that keep a 4-robot plan within about a minute on 2 cores.
+    """Generations of DE by default: 2000 for omni sensing, 3 for directional.
 
-    Omni candidates are scored by the fast exact evaluator (~0.15-0.3 ms each), so 2000
-    generations of 64 fit; directional ones still go through the GEOS reference
-    (~150 ms each), so only a handful of generations do.
+    The budget keeps a 4-robot plan within about a minute on two cores: omni candidates
+    are scored by the fast exact evaluator (:class:`objectives.FastEvaluator`), so 2000
+    generations of 64 fit; directional ones go through the GEOS reference, which is some
+    hundreds of times slower, so only a handful of generations do.
+
+    Examples
+    --------
+    >>> default_maxiter(Sensing.default("omni")), default_maxiter(Sensing.default("directional"))
+    (2000, 3)
     """
     return 2000 if sensing.antenna == "omni" else 3
 
 
 def default_init(sensing: Sensing) -> str:
-    """The search's start population: inside the map for directional plans, whose few
-    generations cannot walk a start from outside it back in (at 3 generations the
-    directional tri×4 protocol plan stayed infeasible, η ≈ 100); scipy's Latin hypercube
-    for omni, whose 2000 generations do."""
+    """The search's start population by default (:data:`planner.search.INITS`).
+
+    Inside the map (``"feasible"``) for directional plans, whose few generations cannot
+    walk a start from outside the map back in; scipy's Latin hypercube for omni plans,
+    whose 2000 generations do.
+    """
     return "latinhypercube" if sensing.antenna == "omni" else "feasible"
+
+
+#: The refinements :class:`DesignOptions` knows.
+REFINEMENTS = ("none", "casadi")
 
 
 @dataclass(frozen=True)
 class DesignOptions:
-    """Search knobs (scipy-style names)."""
+    """The knobs of :func:`design` (scipy-style names).
+
+    Attributes
+    ----------
+    seed
+        Seed of the search (and of the refinement's Sobol points).
+    maxiter
+        Most generations of DE; None: :func:`default_maxiter`.
+    popsize
+        Candidates per generation (rounded up to a multiple of the dimension).
+    init
+        Start population (:data:`planner.search.INITS`); None: :func:`default_init`.
+    workers
+        Processes that score each generation; the plan does not depend on it.
+    refine
+        ``"casadi"`` (polish the search result with IPOPT) or ``"none"``.
+    refine_points, refine_maxiter
+        Sobol points and IPOPT iterations of the casadi refinement (refine_casadi's
+        defaults); studies lower them to keep their tests cheap.
+
+    Raises
+    ------
+    InputError
+        Naming ``DesignOptions`` and the keyword, for an unknown ``refine`` or a bad
+        refinement budget.
+
+    Examples
+    --------
+    >>> DesignOptions(seed=3, refine="none").popsize
+    64
+    >>> DesignOptions(refine="x")
+    Traceback (most recent call last):
+    ...
+    geometry.errors.InputError: DesignOptions: refine: expected none or casadi, found 'x'
+    """
 
     seed: int = 0
     maxiter: int | None = None
     popsize: int = 64
-    #: Start population (:data:`planner.search.INITS`); None: :func:`default_init`.
     init: str | None = None
     workers: int = 1
     refine: str = "casadi"
-    #: Sobol points and IPOPT iterations of the casadi refinement (refine_casadi's
-    #: defaults); studies lower them to keep their tests cheap.
     refine_points: int = 1500
     refine_maxiter: int = 60
 
     def __post_init__(self) -> None:
-        if self.refine not in ("none", "casadi"):
-            raise InputError("--refine", "", "none or casadi", describe(self.refine))
+        if self.refine not in REFINEMENTS:
+            raise InputError("DesignOptions", "refine", " or ".join(REFINEMENTS),
+                             describe(self.refine))
         for name, low in (("refine_points", 1), ("refine_maxiter", 0)):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < low:
-                raise InputError(name, "", f"an integer >= {low}", describe(v))
+                raise InputError("DesignOptions", name, f"an integer >= {low}", describe(v))
 
 
 @dataclass(frozen=True)
@@ -86,12 +135,20 @@ class DesignResult:
     search_plan: Plan | None = None
 
     def summary(self) -> str:
-        text = (f"search: {self.search.nit} generations, {self.search.nfev} candidates; "
-                f"{self.search.message}; exact f after search {self.f_search:.6f}")
+        """What the design did, in words: one line for the search, one for the refinement.
+
+        ``plan.yaml`` keeps the solvers' own status words (``search.stop``,
+        ``search.refine_status``); this summary says what they mean for the plan.
+        """
+        lines = [f"search: {self.search.reason or self.search.message} "
+                 f"({self.search.nfev} candidates scored), exact f {self.f_search:.6f}"]
         if self.refine_status != "not run":
-            text += (f"; casadi: {self.refine_status}, exact f {self.f_final:.6f} "
-                     f"({'kept' if self.refine_improved else 'not better, search result kept'})")
-        return text
+            if self.refine_improved:
+                lines.append(f"refinement: improved f from {self.f_search:.6f} "
+                             f"to {self.f_final:.6f}")
+            else:
+                lines.append("refinement: no better plan found, search result kept")
+        return "\n".join(lines)
 
 
 def fits_map(shape: str, world: Map, sensing: Sensing, clearance: float) -> tuple[bool, float]:
@@ -113,14 +170,15 @@ def check_fits(shapes: Sequence[str], world: Map, sensing: Sensing, clearance: f
     Raises
     ------
     InputError
-        Naming ``--shapes``, the item, the free disc it needs and ``map_name``.
+        Naming ``check_fits`` and ``shapes``, the item, the free disc it needs and
+        ``map_name``.
     """
     for k, shape in enumerate(shapes):
         ok, need = fits_map(shape, world, sensing, clearance)
         if not ok:
-            raise InputError("--shapes", f"item {k + 1} ({shape})",
-                             f"a shape that fits the map at the minimum edge length "
-                             f"(it needs a free disc of radius {need:.2f} m)",
+            raise InputError("check_fits", "shapes",
+                             f"shapes that fit the map at the minimum edge length (item "
+                             f"{k + 1}, {shape}, needs a free disc of radius {need:.2f} m)",
                              f"none in {map_name}")
 
 
@@ -130,14 +188,49 @@ def design(world: Map, shapes: Sequence[str], sensing: Sensing,
            callback: Callable[[Progress], bool | None] | None = None) -> DesignResult:
     """Design the patrols of a swarm.
 
-    Differential evolution searches the whole box; with ``options.refine == "casadi"``
-    a smooth local problem is solved from its result, and the refined plan is kept only
-    if the exact objective improves.
+    Parameters
+    ----------
+    world
+        The map.
+    shapes
+        One patrol shape per robot: ``"tri"``, ``"sq"`` or ``"hex"``.
+    sensing
+        The receiver model.
+    weights
+        w1..w4 of f (:data:`DEFAULT_WEIGHTS` is plan-routes' default).
+    clearance
+        Robot clearance from walls and obstacles, metres.
+    options
+        Search and refinement knobs.
+    callback
+        Called after each generation with a :class:`~planner.search.Progress`; return
+        True to stop the search.
 
     Returns
     -------
     DesignResult
-        The plan (with exact metrics) and the search record.
+        The plan (with exact metrics), the search-only plan and the search record.
+
+    Notes
+    -----
+    Minimises ``f = −w1·α + w2·β − w3·γ − w4·δ + η`` (:class:`objectives.PatrolObjective`)
+    over each robot's centroid, rotation and edge length.  Differential evolution
+    (:func:`~planner.search.search_de`) searches the whole box; with
+    ``options.refine == "casadi"`` a smooth local problem is solved from its result
+    (:func:`~planner.refine.refine_casadi`), and the refined plan is kept only if the
+    exact objective improves.  The same inputs and seed give the same plan, whatever
+    ``options.workers`` is.
+
+    Examples
+    --------
+    >>> from geometry import Sensing, map_from_polygons
+    >>> world = map_from_polygons([[0, 0], [30, 0], [30, 20], [0, 20]])
+    >>> result = design(world, ["sq"], Sensing.default("omni"), DEFAULT_WEIGHTS,
+    ...                 options=DesignOptions(maxiter=2, popsize=8, refine="none"))
+    >>> [robot.patrol.shape for robot in result.plan.robots], result.search.nit
+    (['sq'], 2)
+    >>> print(result.summary())  # doctest: +ELLIPSIS
+    search: DE ran its 2 generations (24 candidates scored), exact f ...
     """
     objective = PatrolObjective(world, tuple(shapes), sensing, tuple(weights), clearance)
     maxiter = options.maxiter if options.maxiter is not None else default_maxiter(sensing)
@@ -158,19 +251,7 @@ def design(world: Map, shapes: Sequence[str], sensing: Sensing,
             m_final = objective.metrics(x)
     if not (m_final.f <= m_search.f):
         raise RuntimeError("refinement returned a worse exact objective")
-    record = {
-        "method": "de",
-        "popsize": options.popsize,
-        "maxiter": maxiter,
-        "init": init,
-        "generations": found.nit,
-        "candidates": found.nfev,
-        "stop": found.message,
-        "f_search": round(m_search.f, 9),
-        "refine_status": "not run",
-        "refine_improved": False,
-        "f_final": round(m_search.f, 9),
-    }
+    record = _search_record(options, maxiter, init, found, m_search)
     weights = tuple(float(w) for w in weights)
     search_plan = Plan.from_patrols(world, sensing, weights, m_search,
                                     objective.decode(found.x), seed=options.seed,
@@ -184,3 +265,21 @@ def design(world: Map, shapes: Sequence[str], sensing: Sensing,
         plan = Plan.from_patrols(world, sensing, weights, m_final, objective.decode(x),
                                  seed=options.seed, search=record)
     return DesignResult(plan, found, m_search.f, m_final.f, status, improved, search_plan)
+
+
+def _search_record(options: DesignOptions, maxiter: int, init: str, found: SearchResult,
+                   m_search: Metrics) -> dict[str, object]:
+    """``plan.yaml``'s ``search`` record of the search alone, keys in file order."""
+    return {
+        "method": "de",
+        "popsize": options.popsize,
+        "maxiter": maxiter,
+        "init": init,
+        "generations": found.nit,
+        "candidates": found.nfev,
+        "stop": found.message,
+        "f_search": round(m_search.f, 9),
+        "refine_status": "not run",
+        "refine_improved": False,
+        "f_final": round(m_search.f, 9),
+    }

@@ -1,7 +1,8 @@
 """Waypoint files robots and ground stations load, written from a :class:`~planner.plan.Plan`.
 
 Every file is written through :mod:`geometry.atomic`, so a reader sees either the old
-file or the whole new one, never half of it.  Formats:
+file or the whole new one, never half of it.  Formats (``docs/outputs.md`` gives each
+file's units, frame, ordering and fields):
 
 * ``waypoints.csv`` -- ``robot,seq,x,y,yaw`` in the map frame (metres, radians);
 * ``routes.geojson`` -- one closed LineString per robot in map-frame metres (not WGS 84);
@@ -9,8 +10,6 @@ file or the whole new one, never half of it.  Formats:
 * ``nav2/<robot>.yaml`` -- the waypoint file of the Nav2 RViz panel (load/save waypoints);
 * ``qgc/<robot>.plan`` -- a QGroundControl JSON plan, needs a geo_origin;
 * ``qgc/<robot>.waypoints`` -- the plain-text ``QGC WPL 110`` mission, needs a geo_origin.
-
-Library code: nothing here prints.
 """
 
 from __future__ import annotations
@@ -19,7 +18,7 @@ import csv
 import io
 import json
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
@@ -27,10 +26,10 @@ from typing import Any, Literal
 import numpy as np
 import yaml
 
-from geometry.errors import InputError
-from geometry.maps import GeoOrigin, map_to_geodetic
-
+from geometry import GeoOrigin, InputError
 from geometry.atomic import atomic_write_text
+from geometry.maps import map_to_geodetic
+
 from .plan import Plan, RobotPlan, rotation_deg
 
 __all__ = [
@@ -48,8 +47,9 @@ __all__ = [
 
 PathLike = str | Path
 
-#: The note :func:`export_plan` records when the map cannot be placed on the Earth.
-NO_GEO_ORIGIN_NOTE = "no geo_origin in the map: QGroundControl files skipped"
+#: How the note :func:`export_plan` records when the map cannot be placed on the Earth
+#: begins; the note goes on to name every file skipped.
+NO_GEO_ORIGIN_NOTE = "no geo_origin in the map, so the GPS exports were skipped"
 
 CRS_NOTE = "map frame (REP 103), metres; not WGS 84"
 
@@ -72,10 +72,13 @@ class ExportReport:
         Every file written, in the order it was written.
     notes
         Human-readable remarks, e.g. which exports were skipped and why.
+    skipped
+        Every file not written for want of a geo_origin, in the order it would have been.
     """
 
     files: tuple[Path, ...]
     notes: tuple[str, ...]
+    skipped: tuple[Path, ...] = ()
 
 
 # --------------------------------------------------------------------------- helpers
@@ -109,6 +112,15 @@ def _closed(points: np.ndarray) -> np.ndarray:
     return np.vstack([points, points[:1]])
 
 
+def _route_features(plan: Plan, frame: str,
+                    coordinates: Callable[[RobotPlan], list[list[float]]]) -> list[dict[str, Any]]:
+    """One GeoJSON Feature per robot: its closed route as a LineString."""
+    return [{"type": "Feature",
+             "properties": _route_properties(robot, frame),
+             "geometry": {"type": "LineString", "coordinates": coordinates(robot)}}
+            for robot in plan.robots]
+
+
 def _require_origin(plan: Plan) -> GeoOrigin:
     origin = plan.world.geo_origin
     if origin is None:
@@ -117,10 +129,10 @@ def _require_origin(plan: Plan) -> GeoOrigin:
     return origin
 
 
-def _check_altitude(altitude: float) -> float:
+def _check_altitude(writer: str, altitude: float) -> float:
     altitude = float(altitude)
     if not math.isfinite(altitude):
-        raise InputError("altitude", "", "a finite number of metres", repr(altitude))
+        raise InputError(writer, "altitude", "a finite number of metres", repr(altitude))
     return altitude
 
 
@@ -139,7 +151,7 @@ def _route_properties(robot: RobotPlan, frame: str) -> dict[str, Any]:
 def _check_file_stem(robot_id: str) -> None:
     """A robot id names files: it must not be empty, a dot name, or hold a path separator."""
     if not robot_id or robot_id in (".", "..") or any(c in robot_id for c in "/\\\0"):
-        raise InputError("plan", "robots.id", "a robot id usable as a file name",
+        raise InputError("export_plan", "plan", "robot ids usable as file names",
                          repr(robot_id))
 
 
@@ -205,15 +217,11 @@ def write_routes_geojson(plan: Plan, path: PathLike) -> Path:
     Path
         ``path``.
     """
-    features = []
-    for robot in plan.robots:
+    def coordinates(robot: RobotPlan) -> list[list[float]]:
         ring = _closed(np.asarray(robot.waypoints, dtype=float))
-        features.append({
-            "type": "Feature",
-            "properties": _route_properties(robot, "map"),
-            "geometry": {"type": "LineString",
-                         "coordinates": [[float(x), float(y)] for x, y in ring]},
-        })
+        return [[float(x), float(y)] for x, y in ring]
+
+    features = _route_features(plan, "map", coordinates)
     doc = {"type": "FeatureCollection", "crs_note": CRS_NOTE, "features": features}
     return atomic_write_text(path, _json_text(doc))
 
@@ -243,15 +251,12 @@ def write_routes_geojson_wgs84(plan: Plan, path: PathLike) -> Path:
         Source ``"map"``, field ``"geo_origin"``: the map has no geo_origin.
     """
     origin = _require_origin(plan)
-    features = []
-    for robot in plan.robots:
+
+    def coordinates(robot: RobotPlan) -> list[list[float]]:
         geo = _closed(_geodetic_loop(robot, origin))
-        features.append({
-            "type": "Feature",
-            "properties": _route_properties(robot, "wgs84"),
-            "geometry": {"type": "LineString",
-                         "coordinates": [[float(lon), float(lat)] for lat, lon, _ in geo]},
-        })
+        return [[float(lon), float(lat)] for lat, lon, _ in geo]
+
+    features = _route_features(plan, "wgs84", coordinates)
     doc = {"type": "FeatureCollection", "features": features}
     return atomic_write_text(path, _json_text(doc))
 
@@ -290,10 +295,10 @@ def write_nav2_waypoints(robot: RobotPlan, path: PathLike, *, z: float = 0.0) ->
         ``path``.
     """
     # Quaternion order, checked against the Nav2 source (ros-navigation/navigation2,
-    # nav2_rviz_plugins/src/nav2_panel.cpp, read at the fork mini-1235/navigation2 commit
-    # 02368b8be933): Nav2Panel::handleGoalLoader reads waypoints[name]["pose"] and
-    # ["orientation"] as vectors of doubles and Nav2Panel::convert_to_msg assigns
-    # orientation.w = orientation[0], .x = [1], .y = [2], .z = [3]; handleGoalSaver writes
+    # nav2_rviz_plugins/src/nav2_panel.cpp, at commit a3a97043ee93):
+    # Nav2Panel::handleGoalLoader reads waypoints[name]["pose"] and ["orientation"] as
+    # vectors of doubles and Nav2Panel::convert_to_msg assigns orientation.w =
+    # orientation[0], .x = [1], .y = [2], .z = [3] (frame_id "map"); handleGoalSaver writes
     # the same {w, x, y, z} order.  So the list is [w, x, y, z] (not ROS's usual x, y, z, w).
     waypoints: dict[str, dict[str, list[float]]] = {}
     for k, ((x, y), yaw) in enumerate(zip(robot.waypoints, robot.yaws)):
@@ -324,19 +329,8 @@ def write_qgc_plan(robot: RobotPlan, origin: GeoOrigin, path: PathLike, *,
     an empty ``geoFence`` and ``rallyPoints`` (version 2 each) and a ``mission`` (version 2)
     with ``firmwareType`` 12 (PX4) or 3 (ArduPilot), ``vehicleType`` 10 (ground rover),
     ``cruiseSpeed``/``hoverSpeed``, ``plannedHomePosition`` ``[lat, lon, alt]`` at
-    waypoint 0 and one ``SimpleItem`` per waypoint: ``MAV_CMD_NAV_WAYPOINT`` (16) in
-    ``MAV_FRAME_GLOBAL_RELATIVE_ALT`` (3), ``params [0, 0, 0, null, lat, lon, alt]``
-    (hold 0 s, acceptance radius and pass radius left to the autopilot, yaw ``null`` =
-    unchanged), ``autoContinue`` true, ``doJumpId`` 1..n+1, ``AltitudeMode`` 1.
-
-    Closing the loop: the mission ends with one more waypoint item back at waypoint 0,
-    so one pass of the mission drives the whole closed route (including the closing
-    edge) and ends where the robot started.  A ``MAV_CMD_DO_JUMP`` (177) back to item 1
-    was not chosen: its repeat count means one fixed number of extra laps (an
-    "infinite" value is firmware-specific), it would make the file's last item not a
-    position, and a ground station operator can as well restart or repeat the mission.
-    Every item is therefore a plain waypoint, which both firmwares and QGroundControl
-    treat alike.
+    waypoint 0 and one ``SimpleItem`` per waypoint (:func:`_qgc_items`), closed by one more
+    item back at waypoint 0.
 
     Parameters
     ----------
@@ -367,17 +361,56 @@ def write_qgc_plan(robot: RobotPlan, origin: GeoOrigin, path: PathLike, *,
 
     Notes
     -----
+    Closing the loop: the mission ends with one more waypoint item back at waypoint 0,
+    so one pass of the mission drives the whole closed route (including the closing
+    edge) and ends where the robot started.  A ``MAV_CMD_DO_JUMP`` (177) back to item 1
+    was not chosen: its repeat count means one fixed number of extra laps (an
+    "infinite" value is firmware-specific), it would make the file's last item not a
+    position, and a ground station operator can as well restart or repeat the mission.
+    Every item is therefore a plain waypoint, which both firmwares and QGroundControl
+    treat alike.
+
     ``plannedHomePosition`` carries the map origin's height as its altitude; QGroundControl
     reads it as AMSL while the map file gives an ellipsoidal height.  The items use
     relative altitude, so the difference does not move any waypoint.
     """
     if firmware not in MAV_AUTOPILOT:
-        raise InputError("firmware", "", "px4 or ardupilot", repr(firmware))
-    altitude = _check_altitude(altitude)
+        raise InputError("write_qgc_plan", "firmware", "px4 or ardupilot", repr(firmware))
+    altitude = _check_altitude("write_qgc_plan", altitude)
     cruise_speed = float(cruise_speed)
     if not (math.isfinite(cruise_speed) and cruise_speed > 0):
-        raise InputError("cruise_speed", "", "a speed > 0 m/s", repr(cruise_speed))
+        raise InputError("write_qgc_plan", "cruise_speed", "a speed > 0 m/s",
+                         repr(cruise_speed))
     loop = _qgc_loop(robot, origin)
+    home_lat, home_lon, _ = loop[0]
+    doc = {
+        "fileType": "Plan",
+        "geoFence": {"circles": [], "polygons": [], "version": 2},
+        "groundStation": "QGroundControl",
+        "mission": {
+            "cruiseSpeed": cruise_speed,
+            "firmwareType": MAV_AUTOPILOT[firmware],
+            "globalPlanAltitudeMode": QGC_ALTITUDE_MODE_RELATIVE,
+            "hoverSpeed": cruise_speed,
+            "items": _qgc_items(loop, altitude),
+            "plannedHomePosition": [float(home_lat), float(home_lon), float(origin.alt)],
+            "vehicleType": MAV_TYPE_GROUND_ROVER,
+            "version": 2,
+        },
+        "rallyPoints": {"points": [], "version": 2},
+        "version": 1,
+    }
+    return atomic_write_text(path, _json_text(doc))
+
+
+def _qgc_items(loop: np.ndarray, altitude: float) -> list[dict[str, Any]]:
+    """The mission items of a ``.plan``: one ``SimpleItem`` per row of ``loop``.
+
+    Each is ``MAV_CMD_NAV_WAYPOINT`` (16) in ``MAV_FRAME_GLOBAL_RELATIVE_ALT`` (3),
+    ``params [0, 0, 0, null, lat, lon, alt]`` (hold 0 s, acceptance radius and pass radius
+    left to the autopilot, yaw ``null`` = unchanged), ``autoContinue`` true, ``doJumpId``
+    1..n+1, ``AltitudeMode`` 1.
+    """
     items = []
     for k, (lat, lon, _) in enumerate(loop):
         items.append({
@@ -391,25 +424,7 @@ def write_qgc_plan(robot: RobotPlan, origin: GeoOrigin, path: PathLike, *,
             "params": [0, 0, 0, None, float(lat), float(lon), altitude],
             "type": "SimpleItem",
         })
-    home_lat, home_lon, _ = loop[0]
-    doc = {
-        "fileType": "Plan",
-        "geoFence": {"circles": [], "polygons": [], "version": 2},
-        "groundStation": "QGroundControl",
-        "mission": {
-            "cruiseSpeed": cruise_speed,
-            "firmwareType": MAV_AUTOPILOT[firmware],
-            "globalPlanAltitudeMode": QGC_ALTITUDE_MODE_RELATIVE,
-            "hoverSpeed": cruise_speed,
-            "items": items,
-            "plannedHomePosition": [float(home_lat), float(home_lon), float(origin.alt)],
-            "vehicleType": MAV_TYPE_GROUND_ROVER,
-            "version": 2,
-        },
-        "rallyPoints": {"points": [], "version": 2},
-        "version": 1,
-    }
-    return atomic_write_text(path, _json_text(doc))
+    return items
 
 
 def _wpl_row(index: int, current: int, frame: int, lat: float, lon: float, alt: float) -> str:
@@ -446,7 +461,7 @@ def write_qgc_wpl(robot: RobotPlan, origin: GeoOrigin, path: PathLike, *,
     Path
         ``path``.
     """
-    altitude = _check_altitude(altitude)
+    altitude = _check_altitude("write_qgc_wpl", altitude)
     loop = _qgc_loop(robot, origin)
     lines = ["QGC WPL 110"]
     lines.append(_wpl_row(0, 1, MAV_FRAME_GLOBAL, loop[0, 0], loop[0, 1], float(origin.alt)))
@@ -466,8 +481,9 @@ def export_plan(plan: Plan, out_dir: PathLike, *,
     ``routes.wgs84.geojson`` (only when the map has a geo_origin), ``nav2/<robot.id>.yaml``
     for each robot, then with a geo_origin ``qgc/<robot.id>.plan`` and
     ``qgc/<robot.id>.waypoints`` for each robot.  Without a geo_origin the GPS files are
-    skipped and the note :data:`NO_GEO_ORIGIN_NOTE` is recorded.  ``plan.yaml`` and
-    ``routes.png`` are the caller's to write.
+    skipped and a note starting with :data:`NO_GEO_ORIGIN_NOTE` names each of them.
+    ``plan.yaml`` and ``routes.png`` are the caller's to write.  ``docs/outputs.md``
+    describes every file.
 
     Parameters
     ----------
@@ -481,13 +497,31 @@ def export_plan(plan: Plan, out_dir: PathLike, *,
     Returns
     -------
     ExportReport
-        The files written, in order, and the notes.
+        The files written, in order, the files skipped, and the notes.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from geometry import Patrol, Sensing, map_from_polygons
+    >>> from objectives import metrics
+    >>> from planner import Plan
+    >>> world = map_from_polygons([[0, 0], [30, 0], [30, 20], [0, 20]])
+    >>> patrols = [Patrol("sq", (15.0, 10.0), 0.0, 6.0)]
+    >>> sensing, weights = Sensing.default("omni"), (2.0, 1.0, 1.0, 0.25)
+    >>> plan = Plan.from_patrols(world, sensing, weights,
+    ...                          metrics(patrols, world, sensing, weights), patrols)
+    >>> with tempfile.TemporaryDirectory() as out:
+    ...     report = export_plan(plan, out)
+    ...     print([p.relative_to(out).as_posix() for p in report.files])
+    ...     print(report.notes[0])
+    ['waypoints.csv', 'routes.geojson', 'nav2/robot0.yaml']
+    no geo_origin in the map, so the GPS exports were skipped: routes.wgs84.geojson, \
+qgc/robot0.plan, qgc/robot0.waypoints
     """
     out = Path(out_dir)
     for robot in plan.robots:
         _check_file_stem(robot.id)
     files: list[Path] = []
-    notes: list[str] = []
     files.append(write_waypoints_csv(plan, out / "waypoints.csv"))
     files.append(write_routes_geojson(plan, out / "routes.geojson"))
     origin = plan.world.geo_origin
@@ -496,10 +530,13 @@ def export_plan(plan: Plan, out_dir: PathLike, *,
     for robot in plan.robots:
         files.append(write_nav2_waypoints(robot, out / "nav2" / f"{robot.id}.yaml"))
     if origin is None:
-        notes.append(NO_GEO_ORIGIN_NOTE)
-    else:
+        skipped = [out / "routes.wgs84.geojson"]
         for robot in plan.robots:
-            files.append(write_qgc_plan(robot, origin, out / "qgc" / f"{robot.id}.plan",
-                                        firmware=firmware))
-            files.append(write_qgc_wpl(robot, origin, out / "qgc" / f"{robot.id}.waypoints"))
-    return ExportReport(tuple(files), tuple(notes))
+            skipped += [out / "qgc" / f"{robot.id}.plan", out / "qgc" / f"{robot.id}.waypoints"]
+        names = ", ".join(p.relative_to(out).as_posix() for p in skipped)
+        return ExportReport(tuple(files), (f"{NO_GEO_ORIGIN_NOTE}: {names}",), tuple(skipped))
+    for robot in plan.robots:
+        files.append(write_qgc_plan(robot, origin, out / "qgc" / f"{robot.id}.plan",
+                                    firmware=firmware))
+        files.append(write_qgc_wpl(robot, origin, out / "qgc" / f"{robot.id}.waypoints"))
+    return ExportReport(tuple(files), ())

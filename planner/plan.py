@@ -1,10 +1,11 @@
 """A swarm's patrol plan: what ``plan-routes`` designs and every export reads.
 
-``plan.yaml`` follows the contract in DESIGN.md: ``version``; ``map`` (boundary and
-obstacles used); ``sensing``; ``objective`` (weights and metric values); ``robots`` (id,
+``plan.yaml`` holds ``version``; ``generator``; ``map`` (boundary and obstacles used, in
+the map frame); ``sensing``; ``objective`` (weights and metric values); ``robots`` (id,
 shape, centroid, rotation_deg, edge_length_m, antenna_offsets_deg, waypoints in
-traversal order, the closing edge implied); plus ``seed``, the package version and the
-search record.
+traversal order, the closing edge implied); plus ``seed`` and the search record.
+``docs/outputs.md`` gives the units and frame of every field, ``docs/contracts.md`` the
+file contract.
 """
 
 from __future__ import annotations
@@ -18,19 +19,19 @@ from typing import Any
 import numpy as np
 import yaml
 
-from geometry import Map, Patrol, Sensing
-from geometry.sensing import antenna_offsets
+from geometry import Map, Patrol, Sensing, antenna_offsets
+from geometry.atomic import atomic_write_text
 from objectives import Metrics
 
-from geometry.atomic import atomic_write_text
+__all__ = ["PLAN_VERSION", "RobotPlan", "Plan", "package_version", "plan_to_dict",
+           "rotation_deg", "dump_plan", "write_plan"]
 
-__all__ = ["PLAN_VERSION", "RobotPlan", "Plan", "package_version", "plan_to_dict", "rotation_deg", "dump_plan",
-           "write_plan"]
-
+#: The ``version`` field of ``plan.yaml``.
 PLAN_VERSION = 1
 
 
 def package_version() -> str:
+    """The installed emitter-patrol version, or ``"0+unknown"`` in a bare source tree."""
     try:
         return metadata.version("emitter-patrol")
     except metadata.PackageNotFoundError:  # running from a source tree
@@ -91,7 +92,8 @@ class Plan:
     @classmethod
     def from_patrols(cls, world: Map, sensing: Sensing, weights: tuple[float, ...],
                      metrics: Metrics, patrols: list[Patrol], *, seed: int | None = None,
-                     search: dict[str, Any] | None = None) -> "Plan":
+                     search: dict[str, Any] | None = None) -> Plan:
+        """A plan of ``patrols``, robots named ``robot0``, ``robot1``, ... in order."""
         robots = tuple(RobotPlan(f"robot{k}", p, antenna_offsets(p.shape, sensing.antenna))
                        for k, p in enumerate(patrols))
         return cls(world, sensing, tuple(weights), metrics, robots, seed, dict(search or {}))
@@ -150,5 +152,22 @@ def dump_plan(plan: Plan) -> str:
 
 
 def write_plan(plan: Plan, path: str | Path) -> Path:
-    """Write ``plan.yaml`` atomically."""
+    """Write ``plan.yaml`` atomically (:func:`dump_plan`'s text); returns ``path``.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from geometry import Patrol, Sensing, map_from_polygons
+    >>> from objectives import metrics
+    >>> world = map_from_polygons([[0, 0], [30, 0], [30, 20], [0, 20]])
+    >>> patrols = [Patrol("tri", (15.0, 10.0), 0.0, 6.0)]
+    >>> sensing, weights = Sensing.default("omni"), (2.0, 1.0, 1.0, 0.25)
+    >>> plan = Plan.from_patrols(world, sensing, weights,
+    ...                          metrics(patrols, world, sensing, weights), patrols, seed=0)
+    >>> with tempfile.TemporaryDirectory() as out:
+    ...     text = write_plan(plan, Path(out) / "plan.yaml").read_text()
+    >>> text.splitlines()[0], text == dump_plan(plan)
+    ('version: 1', True)
+    """
     return atomic_write_text(path, dump_plan(plan))

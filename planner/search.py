@@ -10,18 +10,20 @@ from __future__ import annotations
 
 import math
 import multiprocessing
+import signal
+import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 from scipy.optimize import OptimizeResult, differential_evolution
 from scipy.stats import qmc
 
-from geometry.errors import InputError, describe
-from geometry.shapes import Patrol
-from objectives import PatrolObjective
+from geometry import InputError, Patrol
+from geometry.commandline import ignore_interrupts
+from geometry.errors import describe
+from objectives import FastEvaluator, PatrolObjective
 from objectives.metrics import routes_inside
 from objectives.objective import VARIABLES_PER_ROBOT
 
@@ -61,7 +63,11 @@ class SearchResult:
     success
         True unless the search was stopped by the user.
     message
-        Why the search stopped.
+        Why the search stopped, as recorded in ``plan.yaml`` (scipy's own message when
+        DE ran its course).
+    reason
+        The same in words for people: ``"DE ran its 2000 generations"``, ``"stopped
+        early, best value stalled for 150 generations"``, ...
     """
 
     x: np.ndarray
@@ -70,14 +76,18 @@ class SearchResult:
     nfev: int
     success: bool
     message: str
+    reason: str = ""
 
 
-def population_evaluator(objective: PatrolObjective) -> Callable[[np.ndarray], np.ndarray]:
-    """The fastest exact evaluator available for this objective, (D, S) -> (S,)."""
-    try:
-        from objectives.fast import FastEvaluator
-    except ImportError:  # the fast evaluator is optional
-        return objective
+Evaluator = Callable[[np.ndarray], "np.ndarray | float"]
+
+
+def population_evaluator(objective: PatrolObjective) -> Evaluator:
+    """The fastest exact evaluator available for this objective, (D, S) -> (S,).
+
+    :class:`~objectives.FastEvaluator` where it computes the objective itself (omni
+    sensing), else the objective's own reference evaluator.
+    """
     if not FastEvaluator.supports_objective(objective):
         return objective
     return FastEvaluator(objective)
@@ -91,17 +101,18 @@ def population_evaluator(objective: PatrolObjective) -> Callable[[np.ndarray], n
 BLOCK = 16
 
 
-def _score_blocks(score: Callable[[np.ndarray], np.ndarray], x: np.ndarray) -> np.ndarray:
+def _score_blocks(score: Evaluator, x: np.ndarray) -> np.ndarray:
     return np.concatenate([np.atleast_1d(score(x[:, k:k + BLOCK]))
                            for k in range(0, x.shape[1], BLOCK)])
 
 
 # Worker-process state: the evaluator is built once per process, not pickled per call.
-_WORKER_EVAL: Callable[[np.ndarray], np.ndarray] | None = None
+_WORKER_EVAL: Evaluator | None = None
 
 
 def _init_worker(objective: PatrolObjective) -> None:
     global _WORKER_EVAL
+    ignore_interrupts()
     _WORKER_EVAL = population_evaluator(objective)
 
 
@@ -117,7 +128,18 @@ class _Parallel:
     def __init__(self, objective: PatrolObjective, workers: int) -> None:
         ctx = multiprocessing.get_context("spawn" if hasattr(multiprocessing, "get_context")
                                           else None)
-        self.pool = ctx.Pool(workers, initializer=_init_worker, initargs=(objective,))
+        # Ctrl-C reaches the whole process group; the parent alone answers it.  A spawned
+        # worker imports the toolkit before its initializer runs, so it must ignore SIGINT
+        # from its first instruction: an ignored signal stays ignored across exec, and
+        # Python then installs no KeyboardInterrupt handler of its own.  (The initializer
+        # ignores it again, for start methods that do not exec.)
+        main_thread = threading.current_thread() is threading.main_thread()
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main_thread else None
+        try:
+            self.pool = ctx.Pool(workers, initializer=_init_worker, initargs=(objective,))
+        finally:
+            if main_thread:
+                signal.signal(signal.SIGINT, signal.SIG_DFL if previous is None else previous)
         self.workers = workers
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
@@ -129,9 +151,9 @@ class _Parallel:
         self.pool.join()
 
 
-def _check_int(name: str, value: Any, minimum: int) -> int:
+def _check_int(name: str, value: object, minimum: int) -> int:
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < minimum:
-        raise InputError(name, "", f"an integer >= {minimum}", describe(value))
+        raise InputError("search_de", name, f"an integer >= {minimum}", describe(value))
     return int(value)
 
 
@@ -220,7 +242,7 @@ def search_de(objective: PatrolObjective, *, seed: int = 0, maxiter: int = 100,
     SearchResult
     """
     if init not in INITS:
-        raise InputError("init", "", " or ".join(INITS), describe(init))
+        raise InputError("search_de", "init", " or ".join(INITS), describe(init))
     seed = _check_int("seed", seed, 0)
     maxiter = _check_int("maxiter", maxiter, 1)
     popsize = _check_int("popsize", popsize, 5)
@@ -231,57 +253,104 @@ def search_de(objective: PatrolObjective, *, seed: int = 0, maxiter: int = 100,
     if init == "feasible":
         start_pop = feasible_population(objective, per_var * dim,
                                         np.random.default_rng([seed, 1]))
-    parallel = _Parallel(objective, workers) if workers > 1 else None
-    local = population_evaluator(objective) if parallel is None else None
-    counted = {"n": 0}
+    scorer = _Scorer(objective, workers)
+    stop = _StopRule(maxiter, stall_generations, stall_tol, time_limit, callback)
+    try:
+        res = differential_evolution(
+            scorer, objective.bounds, strategy="best1bin", maxiter=maxiter, popsize=per_var,
+            tol=0.0, atol=0.0, mutation=mutation, recombination=recombination,
+            rng=np.random.default_rng(seed), callback=stop, polish=False,
+            init=start_pop, updating="deferred", vectorized=True)
+    finally:
+        scorer.close()
+    return SearchResult(np.array(res.x), float(res.fun), int(res.nit), scorer.count,
+                        stop.stopped_by != "callback", stop.message(str(res.message)),
+                        stop.reason(res))
 
-    def func(x: np.ndarray) -> np.ndarray:
-        counted["n"] += x.shape[1]
-        if parallel is not None:
-            return parallel(x)
-        return _score_blocks(local, x)
 
-    state = {"best": math.inf, "stalled": 0, "nit": 0, "stopped_by": ""}
-    start = time.perf_counter()
+class _Scorer:
+    """The vectorised objective DE calls: fixed blocks, serially or over a process pool,
+    counting the candidates scored."""
 
-    def on_generation(intermediate_result: OptimizeResult) -> bool:
-        state["nit"] += 1
+    def __init__(self, objective: PatrolObjective, workers: int) -> None:
+        self.parallel = _Parallel(objective, workers) if workers > 1 else None
+        self.local = population_evaluator(objective) if self.parallel is None else None
+        self.count = 0
+
+    def __call__(self, x: np.ndarray) -> np.ndarray:
+        self.count += x.shape[1]
+        if self.parallel is not None:
+            return self.parallel(x)
+        return _score_blocks(self.local, x)
+
+    def close(self) -> None:
+        if self.parallel is not None:
+            self.parallel.close()
+
+
+class _StopRule:
+    """DE's per-generation callback: stall, time limit and the caller's own stop."""
+
+    def __init__(self, maxiter: int, stall_generations: int, stall_tol: float,
+                 time_limit: float | None,
+                 callback: Callable[[Progress], bool | None] | None) -> None:
+        self.maxiter = maxiter
+        self.stall_generations = stall_generations
+        self.stall_tol = stall_tol
+        self.time_limit = time_limit
+        self.callback = callback
+        self.best = math.inf
+        self.stalled = 0
+        self.nit = 0
+        self.stopped_by = ""
+        self.start = time.perf_counter()
+
+    def __call__(self, intermediate_result: OptimizeResult) -> bool:
+        self.nit += 1
         f = float(intermediate_result.fun)
-        if f < state["best"] - stall_tol:
-            state["best"] = f
-            state["stalled"] = 0
+        if f < self.best - self.stall_tol:
+            self.best = f
+            self.stalled = 0
         else:
-            state["stalled"] += 1
+            self.stalled += 1
         stop = False
-        if callback is not None:
-            stop = bool(callback(Progress(state["nit"], maxiter, f,
-                                          np.array(intermediate_result.x), state["stalled"])))
+        if self.callback is not None:
+            stop = bool(self.callback(Progress(self.nit, self.maxiter, f,
+                                               np.array(intermediate_result.x), self.stalled)))
             if stop:
-                state["stopped_by"] = "callback"
-        if state["stalled"] >= stall_generations:
-            state["stopped_by"] = "stall"
+                self.stopped_by = "callback"
+        if self.stalled >= self.stall_generations:
+            self.stopped_by = "stall"
             stop = True
-        if time_limit is not None and time.perf_counter() - start >= time_limit:
-            state["stopped_by"] = "time"
+        if self.time_limit is not None and time.perf_counter() - self.start >= self.time_limit:
+            self.stopped_by = "time"
             stop = True
         return stop
 
-    try:
-        res = differential_evolution(
-            func, objective.bounds, strategy="best1bin", maxiter=maxiter, popsize=per_var,
-            tol=0.0, atol=0.0, mutation=mutation, recombination=recombination,
-            rng=np.random.default_rng(seed), callback=on_generation, polish=False,
-            init=start_pop, updating="deferred", vectorized=True)
-    finally:
-        if parallel is not None:
-            parallel.close()
-    if state["stopped_by"] == "time":
-        message = f"stopped: time limit of {time_limit:g} s reached"
-    elif state["stopped_by"] == "stall":
-        message = f"stopped: no improvement over {stall_generations} generations"
-    elif state["stopped_by"] == "callback":
-        message = "stopped by the caller"
-    else:
-        message = str(res.message)
-    return SearchResult(np.array(res.x), float(res.fun), int(res.nit), counted["n"],
-                        state["stopped_by"] != "callback", message)
+    def message(self, scipy_message: str) -> str:
+        """Why the search stopped: this rule's reason, else scipy's message."""
+        if self.stopped_by == "time":
+            return f"stopped: time limit of {self.time_limit:g} s reached"
+        if self.stopped_by == "stall":
+            return f"stopped: no improvement over {self.stall_generations} generations"
+        if self.stopped_by == "callback":
+            return "stopped by the caller"
+        return scipy_message
+
+    def reason(self, res: OptimizeResult) -> str:
+        """Why the search stopped, in words for a summary."""
+        if self.stopped_by == "time":
+            return f"stopped at its time limit of {self.time_limit:g} s"
+        if self.stopped_by == "stall":
+            return f"stopped early, best value stalled for {_generations(self.stall_generations)}"
+        if self.stopped_by == "callback":
+            return "stopped by the caller"
+        if int(res.nit) >= self.maxiter:
+            return f"DE ran its {_generations(self.maxiter)}"
+        if res.success:
+            return "DE converged: every candidate of the population scored the same"
+        return str(res.message)
+
+
+def _generations(n: int) -> str:
+    return f"{n} generation" if n == 1 else f"{n} generations"

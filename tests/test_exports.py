@@ -315,8 +315,14 @@ def test_export_plan_with_geo_origin(paper_plan: Plan, tmp_path: Path) -> None:
 def test_export_plan_without_geo_origin(local_plan: Plan, tmp_path: Path) -> None:
     out = tmp_path / "out"
     report = export_plan(local_plan, out)
-    assert NO_GEO_ORIGIN_NOTE in report.notes
-    assert report.notes == ("no geo_origin in the map: QGroundControl files skipped",)
+    # The note names every file skipped, routes.wgs84.geojson too.
+    assert report.notes[0].startswith(NO_GEO_ORIGIN_NOTE)
+    assert report.notes == ("no geo_origin in the map, so the GPS exports were skipped: "
+                            "routes.wgs84.geojson, qgc/robot0.plan, qgc/robot0.waypoints, "
+                            "qgc/robot1.plan, qgc/robot1.waypoints",)
+    assert report.skipped == (out / "routes.wgs84.geojson", out / "qgc" / "robot0.plan",
+                              out / "qgc" / "robot0.waypoints", out / "qgc" / "robot1.plan",
+                              out / "qgc" / "robot1.waypoints")
     assert not (out / "qgc").exists()
     assert not (out / "routes.wgs84.geojson").exists()
     expected = [out / "waypoints.csv", out / "routes.geojson"]

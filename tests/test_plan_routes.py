@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -126,3 +129,50 @@ def test_feasible_plan_has_no_warning(tmp_path, capsys):
                  "--out", str(out), "--quiet"]) == 0
     assert yaml.safe_load((out / "plan.yaml").read_text())["objective"]["eta"] == 0
     assert capsys.readouterr().err == ""
+
+
+def _spawned_workers(pid: int) -> int:
+    """How many multiprocessing workers process ``pid`` has started (Linux /proc)."""
+    try:
+        children = Path(f"/proc/{pid}/task/{pid}/children").read_text().split()
+    except OSError:
+        return 0
+    count = 0
+    for child in children:
+        try:
+            cmdline = Path(f"/proc/{child}/cmdline").read_bytes()
+        except OSError:
+            continue
+        count += b"spawn_main" in cmdline
+    return count
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="needs Linux /proc")
+@pytest.mark.parametrize("after", [1.0, 4.0], ids=["workers-starting", "searching"])
+def test_ctrl_c_with_workers_is_one_line_and_exit_130(tmp_path, after):
+    # As a terminal's Ctrl-C: SIGINT to the whole process group, while the two workers are
+    # still importing the toolkit, or later while they score generations.
+    out = tmp_path / "out"
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    proc = subprocess.Popen([sys.executable, "-m", "planner.cli", "--workers", "2", "--quiet",
+                             "--out", str(out)], cwd=tmp_path, env=env, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            start_new_session=True)
+    try:
+        deadline = time.monotonic() + 120
+        while _spawned_workers(proc.pid) < 2 and proc.poll() is None:
+            assert time.monotonic() < deadline, "the workers never started"
+            time.sleep(0.05)
+        time.sleep(after)
+        os.killpg(proc.pid, signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=120)
+    finally:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    assert proc.returncode == 130, stderr
+    assert stderr == "plan-routes: interrupted\n"
+    assert "Traceback" not in stderr and stdout == ""
+    assert not out.exists()
