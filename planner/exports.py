@@ -142,7 +142,7 @@ def _route_properties(robot: RobotPlan, frame: str) -> dict[str, Any]:
         "robot": robot.id,
         "shape": p.shape,
         "edge_length_m": _round(p.edge_length),
-        # Same convention as plan.yaml: ω reduced to [0, 2π/n), in degrees.
+        # Same convention as plan.yaml (rotation_deg).
         "rotation_deg": _round(rotation_deg(p)),
         "frame": frame,
     }
@@ -174,6 +174,7 @@ def write_waypoints_csv(plan: Plan, path: PathLike) -> Path:
     waypoints in traversal order with ``seq`` from 0 (the closing edge back to seq 0 is
     implied).  ``x, y`` are map-frame metres, ``yaw`` the heading of travel leaving the
     waypoint (:attr:`RobotPlan.yaws`), radians.  Floats use ``%.6f``; lines end in ``\\n``.
+    ``docs/outputs.md`` describes the file.
 
     Parameters
     ----------
@@ -203,7 +204,8 @@ def write_routes_geojson(plan: Plan, path: PathLike) -> Path:
     the end) of ``[x, y]`` map-frame positions, properties ``robot, shape, edge_length_m,
     rotation_deg, frame: "map"``.  The coordinates are NOT WGS 84 as RFC 7946 would
     require; the top-level member ``crs_note`` says so, for GIS tools and people alike.
-    Use :func:`write_routes_geojson_wgs84` for a standard file.
+    Use :func:`write_routes_geojson_wgs84` for a standard file.  ``docs/outputs.md``
+    describes the file.
 
     Parameters
     ----------
@@ -231,7 +233,8 @@ def write_routes_geojson_wgs84(plan: Plan, path: PathLike) -> Path:
 
     The same features as :func:`write_routes_geojson`, converted through the map's
     ``geo_origin`` with :func:`geometry.maps.map_to_geodetic`; ``frame`` is ``"wgs84"``.
-    Positions are ``[lon, lat]`` in degrees at full double precision.
+    Positions are ``[lon, lat]`` in degrees at full double precision.  ``docs/outputs.md``
+    describes the file.
 
     Parameters
     ----------
@@ -279,6 +282,7 @@ def write_nav2_waypoints(robot: RobotPlan, path: PathLike, *, z: float = 0.0) ->
     is not repeated (set the panel's loop count to drive the patrol repeatedly).  The
     orientation is the heading leaving the waypoint as a quaternion about +z.  The panel
     puts every loaded pose in the ``map`` frame, which is the frame of the plan.
+    ``docs/outputs.md`` describes the file and where the quaternion order was checked.
 
     Parameters
     ----------
@@ -330,7 +334,7 @@ def write_qgc_plan(robot: RobotPlan, origin: GeoOrigin, path: PathLike, *,
     with ``firmwareType`` 12 (PX4) or 3 (ArduPilot), ``vehicleType`` 10 (ground rover),
     ``cruiseSpeed``/``hoverSpeed``, ``plannedHomePosition`` ``[lat, lon, alt]`` at
     waypoint 0 and one ``SimpleItem`` per waypoint (:func:`_qgc_items`), closed by one more
-    item back at waypoint 0.
+    item back at waypoint 0.  ``docs/outputs.md`` describes the file.
 
     Parameters
     ----------
@@ -443,7 +447,8 @@ def write_qgc_wpl(robot: RobotPlan, origin: GeoOrigin, path: PathLike, *,
     height), current 1.  Lines 1..n are the waypoints in traversal order and line n+1 the
     return to waypoint 0 that closes the loop (as in :func:`write_qgc_plan`), each
     ``MAV_CMD_NAV_WAYPOINT`` (16) in frame 3 (relative altitude ``altitude``).  Latitude
-    and longitude have 8 decimals (about 1 mm); lines end in ``\\n``.
+    and longitude have 8 decimals (about 1 mm); lines end in ``\\n``.  ``docs/outputs.md``
+    describes the file.
 
     Parameters
     ----------

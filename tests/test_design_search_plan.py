@@ -40,3 +40,31 @@ def test_search_plan_is_what_refine_none_gives():
 def test_bad_refinement_budget(field, value):
     with pytest.raises(InputError, match=field):
         DesignOptions(**{field: value})
+
+
+def test_options_errors_name_the_class_and_keyword():
+    with pytest.raises(InputError) as info:
+        DesignOptions(refine="x")
+    assert (info.value.source, info.value.field) == ("DesignOptions", "refine")
+    assert str(info.value) == "DesignOptions: refine: expected none or casadi, found 'x'"
+
+
+def test_summary_reads_as_what_happened():
+    sensing = Sensing.default("omni")
+    both = design(WORLD, SHAPES, sensing, WEIGHTS,
+                  options=DesignOptions(**COMMON, refine="casadi", refine_points=200,
+                                        refine_maxiter=5))
+    text = both.summary()
+    # The solvers' own status words stay in plan.yaml, not in the summary.
+    assert both.plan.search["stop"] == "Maximum number of iterations has been exceeded."
+    assert "Maximum" not in text and "Exceeded" not in text
+    search_line, refine_line = text.splitlines()
+    assert search_line.startswith("search: DE ran its 4 generations (")
+    if both.refine_improved:
+        assert refine_line == (f"refinement: improved f from {both.f_search:.6f} "
+                               f"to {both.f_final:.6f}")
+    else:
+        assert refine_line == "refinement: no better plan found, search result kept"
+    alone = design(WORLD, SHAPES, sensing, WEIGHTS, options=DesignOptions(**COMMON,
+                                                                          refine="none"))
+    assert len(alone.summary().splitlines()) == 1

@@ -76,6 +76,7 @@ def test_bad_arguments_exit_2_with_one_line_and_write_nothing(tmp_path, capsys, 
     lines = captured.err.strip().splitlines()
     assert len(lines) == 1, captured.err
     assert name in lines[0] and "expected" in lines[0]
+    assert lines[0].startswith("plan-routes: error: ")
     assert captured.out == ""
     assert not out.exists()
 
@@ -87,6 +88,8 @@ def test_shapes_that_cannot_fit_the_map(tmp_path):
     proc = run(["--map", str(tiny), "--shapes", "hex", "--out", str(out)], tmp_path)
     assert proc.returncode == 2
     assert "--shapes" in proc.stderr and "hex" in proc.stderr and len(proc.stderr.splitlines()) == 1
+    # check_fits names its keyword; plan-routes shows the flag.
+    assert proc.stderr.startswith("plan-routes: error: --shapes: expected ")
     assert not out.exists()
 
 

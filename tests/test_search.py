@@ -106,3 +106,23 @@ def test_feasible_start_search_is_deterministic_and_recorded():
     assert a.plan.search["init"] == "feasible" and a.plan.metrics.eta == 0.0
     o = design(WORLD, ("sq",), OMNI, (1, 1, 1, 1), options=opts)
     assert o.plan.search["init"] == "latinhypercube"
+
+
+def test_reason_says_what_happened():
+    # plan.yaml keeps scipy's words (message); the reason says them for people.
+    ran = search_de(objective(("sq",)), seed=2, maxiter=3, popsize=8)
+    assert ran.message == "Maximum number of iterations has been exceeded."
+    assert ran.reason == "DE ran its 3 generations"
+    stalled = search_de(objective(("sq",)), seed=2, maxiter=400, popsize=8,
+                        stall_generations=3, stall_tol=10.0)
+    assert stalled.reason == "stopped early, best value stalled for 3 generations"
+    stopped = search_de(objective(("sq",)), seed=2, maxiter=50, popsize=8,
+                        callback=lambda p: True)
+    assert stopped.reason == "stopped by the caller"
+
+
+def test_bad_search_knobs_name_search_de_and_the_keyword():
+    with pytest.raises(InputError) as info:
+        search_de(objective(), popsize=2)
+    assert (info.value.source, info.value.field) == ("search_de", "popsize")
+    assert str(info.value) == "search_de: popsize: expected an integer >= 5, found 2"
