@@ -41,6 +41,24 @@ class PatrolObjective:
         w1..w4.
     clearance
         Robot clearance from walls and obstacles, metres.
+
+    Notes
+    -----
+    The decision vector holds ``[cx, cy, ω, s]`` per robot (:data:`VARIABLES_PER_ROBOT`),
+    boxed by :attr:`bounds`; :meth:`decode` turns it into patrols and :meth:`metrics`
+    scores them with :func:`objectives.metrics.metrics` on the exact polygons.
+
+    Examples
+    --------
+    >>> from geometry import Sensing, map_from_polygons
+    >>> world = map_from_polygons([[0, 0], [40, 0], [40, 30], [0, 30]])
+    >>> objective = PatrolObjective(world, ("tri", "sq"), Sensing.default("omni"),
+    ...                             (2.0, 1.0, 1.0, 0.25))
+    >>> objective.dimension
+    8
+    >>> x = np.array([[10.0, 15.0, 0.0, 5.0, 30.0, 15.0, 0.2, 6.0]]).T   # (D, S), S = 1
+    >>> objective(x).shape, objective.metrics(x[:, 0]).eta
+    ((1,), 0.0)
     """
 
     world: Map
@@ -52,7 +70,8 @@ class PatrolObjective:
 
     def __post_init__(self) -> None:
         if not self.shapes:
-            raise InputError("shapes", "", "at least one of tri, sq, hex", "an empty list")
+            raise InputError("PatrolObjective", "shapes", "at least one of tri, sq, hex",
+                             "an empty list")
         for k, s in enumerate(self.shapes):
             shape_sides(s, source=f"shapes[{k}]")
         object.__setattr__(self, "weights", check_weights(self.weights))
@@ -79,7 +98,8 @@ class PatrolObjective:
         """Patrols of one decision vector."""
         x = np.asarray(x, dtype=float)
         if x.shape != (self.dimension,):
-            raise InputError("x", "", f"a vector of {self.dimension} numbers", f"shape {x.shape}")
+            raise InputError("PatrolObjective", "x", f"a vector of {self.dimension} numbers",
+                             f"shape {x.shape}")
         v = x.reshape(len(self.shapes), VARIABLES_PER_ROBOT)
         return [Patrol(s, (cx, cy), w, e) for s, (cx, cy, w, e) in zip(self.shapes, v)]
 
@@ -99,6 +119,7 @@ class PatrolObjective:
         if x.ndim == 1:
             return self.metrics(x).f
         if x.ndim != 2 or x.shape[0] != self.dimension:
-            raise InputError("x", "", f"shape ({self.dimension},) or ({self.dimension}, S)",
+            raise InputError("PatrolObjective", "x",
+                             f"shape ({self.dimension},) or ({self.dimension}, S)",
                              f"shape {x.shape}")
         return np.array([self.metrics(x[:, k]).f for k in range(x.shape[1])])

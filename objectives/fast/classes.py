@@ -92,8 +92,8 @@ class DirectionClasses:
                 class_edge.append(k)
         self.n_rects = len(rect_robot)
         if self.n_rects > MAX_RECTS:
-            raise InputError("shapes", "", f"at most {MAX_RECTS} patrol edges in total",
-                             f"{self.n_rects}")
+            raise InputError("FastEvaluator", "shapes",
+                             f"at most {MAX_RECTS} patrol edges in total", f"{self.n_rects}")
         self.rect_robot = np.asarray(rect_robot)
         self.rect_class = np.asarray(rect_class)
         self.class_robot = np.asarray(class_robot)

@@ -103,7 +103,8 @@ class FastEvaluator:
         if single:
             x = x[:, None]
         if x.ndim != 2 or x.shape[0] != self.dimension:
-            raise InputError("x", "", f"shape ({self.dimension},) or ({self.dimension}, S)",
+            raise InputError("FastEvaluator", "x",
+                             f"shape ({self.dimension},) or ({self.dimension}, S)",
                              f"shape {np.shape(x)}")
         return x, single
 

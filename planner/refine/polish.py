@@ -189,11 +189,11 @@ def refine_casadi(objective: PatrolObjective, x0: Sequence[float] | np.ndarray, 
     Examples
     --------
     >>> from geometry import Sensing, map_from_polygons
-    >>> world = map_from_polygons([[0, 0], [30, 0], [30, 20], [0, 20]])
+    >>> world = map_from_polygons([[0, 0], [12, 0], [12, 8], [0, 8]])
     >>> objective = PatrolObjective(world, ("sq",), Sensing.default("omni"),
     ...                             (2.0, 1.0, 1.0, 0.25))
-    >>> x0 = np.array([15.0, 10.0, 0.3, 4.0])
-    >>> res = refine_casadi(objective, x0, n_points=64, max_iter=3)
+    >>> x0 = np.array([6.0, 4.0, 0.3, 3.0])
+    >>> res = refine_casadi(objective, x0, n_points=32, max_iter=2)
     >>> bool(res.fun <= res.fun_start)
     True
     """
