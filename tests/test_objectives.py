@@ -129,7 +129,8 @@ def paper_objective(antenna: str = "omni") -> PatrolObjective:
     return PatrolObjective(world, ("tri", "tri", "sq", "hex"), Sensing.default(antenna), W)
 
 
-@pytest.mark.parametrize("antenna", ["omni", "directional"])
+@pytest.mark.parametrize("antenna",
+                         ["omni", pytest.param("directional", marks=pytest.mark.slow)])
 def test_population_evaluator_equals_scalar(antenna):
     obj = paper_objective(antenna)
     b = np.array(obj.bounds)

@@ -21,6 +21,7 @@ def run(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
                           capture_output=True, text=True, timeout=300)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("refine", ["none", "casadi"])
 def test_plan_yaml_is_byte_identical_whatever_workers(tmp_path, refine):
     outs = []
@@ -39,6 +40,7 @@ def test_plan_yaml_is_byte_identical_whatever_workers(tmp_path, refine):
                                       "tau"}
 
 
+@pytest.mark.slow
 def test_default_run_writes_every_file(tmp_path):
     out = tmp_path / "out"
     proc = run(["--maxiter", "2", "--popsize", "16", "--refine", "none", "--out", str(out)],
@@ -81,6 +83,7 @@ def test_bad_arguments_exit_2_with_one_line_and_write_nothing(tmp_path, capsys, 
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_shapes_that_cannot_fit_the_map(tmp_path):
     tiny = tmp_path / "tiny.yaml"
     tiny.write_text("boundary: [[0, 0], [1.2, 0], [1.2, 1.2], [0, 1.2]]\n")

@@ -32,6 +32,7 @@ def test_design_is_the_function():
     assert design_module_or_function.__name__ == "design"
 
 
+@pytest.mark.slow
 def test_matplotlib_and_casadi_load_on_first_use():
     code = ("import sys, planner; heavy = {'matplotlib', 'casadi'} & set(sys.modules); "
             "assert not heavy, heavy; planner.draw_plan; planner.refine_casadi; "

@@ -29,6 +29,7 @@ def test_same_seed_same_result_and_other_seed_differs():
     assert a.nfev == 16 * 5  # initial population plus 4 generations
 
 
+@pytest.mark.slow
 def test_parallel_workers_give_the_same_search():
     a = search_de(objective(), seed=5, maxiter=3, popsize=16, workers=1)
     b = search_de(objective(), seed=5, maxiter=3, popsize=16, workers=2)
