@@ -263,9 +263,9 @@ def search_de(objective: PatrolObjective, *, seed: int = 0, maxiter: int = 100,
             init=start_pop, updating="deferred", vectorized=True)
     finally:
         scorer.close()
+    message, reason = stop.outcome(res)
     return SearchResult(np.array(res.x), float(res.fun), int(res.nit), scorer.count,
-                        stop.stopped_by != "callback", stop.message(str(res.message)),
-                        stop.reason(res))
+                        stop.stopped_by != "callback", message, reason)
 
 
 class _Scorer:
@@ -327,29 +327,23 @@ class _StopRule:
             stop = True
         return stop
 
-    def message(self, scipy_message: str) -> str:
-        """Why the search stopped: this rule's reason, else scipy's message."""
+    def outcome(self, res: OptimizeResult) -> tuple[str, str]:
+        """Why the search stopped: (the message ``plan.yaml`` records, the same in words)."""
         if self.stopped_by == "time":
-            return f"stopped: time limit of {self.time_limit:g} s reached"
+            return (f"stopped: time limit of {self.time_limit:g} s reached",
+                    f"stopped at its time limit of {self.time_limit:g} s")
         if self.stopped_by == "stall":
-            return f"stopped: no improvement over {self.stall_generations} generations"
+            return (f"stopped: no improvement over {self.stall_generations} generations",
+                    "stopped early, best value stalled for "
+                    f"{_generations(self.stall_generations)}")
         if self.stopped_by == "callback":
-            return "stopped by the caller"
-        return scipy_message
-
-    def reason(self, res: OptimizeResult) -> str:
-        """Why the search stopped, in words for a summary."""
-        if self.stopped_by == "time":
-            return f"stopped at its time limit of {self.time_limit:g} s"
-        if self.stopped_by == "stall":
-            return f"stopped early, best value stalled for {_generations(self.stall_generations)}"
-        if self.stopped_by == "callback":
-            return "stopped by the caller"
+            return "stopped by the caller", "stopped by the caller"
+        message = str(res.message)
         if int(res.nit) >= self.maxiter:
-            return f"DE ran its {_generations(self.maxiter)}"
+            return message, f"DE ran its {_generations(self.maxiter)}"
         if res.success:
-            return "DE converged: every candidate of the population scored the same"
-        return str(res.message)
+            return message, "DE converged: every candidate of the population scored the same"
+        return message, message
 
 
 def _generations(n: int) -> str:

@@ -10,6 +10,7 @@ import pytest
 import objectives
 import planner
 from planner import design as design_module_or_function
+from planner.design import DEFAULT_WEIGHTS
 
 
 @pytest.mark.parametrize("package", [planner, objectives], ids=["planner", "objectives"])
@@ -20,8 +21,6 @@ def test_every_name_in_all_is_there(package):
 
 
 def test_one_default_weights_tuple():
-    from planner.design import DEFAULT_WEIGHTS
-
     assert planner.DEFAULT_WEIGHTS is DEFAULT_WEIGHTS
     assert isinstance(DEFAULT_WEIGHTS, tuple) and len(DEFAULT_WEIGHTS) == 4
     assert DEFAULT_WEIGHTS == pytest.approx((2.0, 1.0, 1.0, 0.25), abs=0)
