@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import os
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -18,6 +21,7 @@ def run(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
                           capture_output=True, text=True, timeout=300)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("refine", ["none", "casadi"])
 def test_plan_yaml_is_byte_identical_whatever_workers(tmp_path, refine):
     outs = []
@@ -36,6 +40,7 @@ def test_plan_yaml_is_byte_identical_whatever_workers(tmp_path, refine):
                                       "tau"}
 
 
+@pytest.mark.slow
 def test_default_run_writes_every_file(tmp_path):
     out = tmp_path / "out"
     proc = run(["--maxiter", "2", "--popsize", "16", "--refine", "none", "--out", str(out)],
@@ -73,10 +78,12 @@ def test_bad_arguments_exit_2_with_one_line_and_write_nothing(tmp_path, capsys, 
     lines = captured.err.strip().splitlines()
     assert len(lines) == 1, captured.err
     assert name in lines[0] and "expected" in lines[0]
+    assert lines[0].startswith("plan-routes: error: ")
     assert captured.out == ""
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_shapes_that_cannot_fit_the_map(tmp_path):
     tiny = tmp_path / "tiny.yaml"
     tiny.write_text("boundary: [[0, 0], [1.2, 0], [1.2, 1.2], [0, 1.2]]\n")
@@ -84,6 +91,8 @@ def test_shapes_that_cannot_fit_the_map(tmp_path):
     proc = run(["--map", str(tiny), "--shapes", "hex", "--out", str(out)], tmp_path)
     assert proc.returncode == 2
     assert "--shapes" in proc.stderr and "hex" in proc.stderr and len(proc.stderr.splitlines()) == 1
+    # check_fits names its keyword; plan-routes shows the flag.
+    assert proc.stderr.startswith("plan-routes: error: --shapes: expected ")
     assert not out.exists()
 
 
@@ -126,3 +135,50 @@ def test_feasible_plan_has_no_warning(tmp_path, capsys):
                  "--out", str(out), "--quiet"]) == 0
     assert yaml.safe_load((out / "plan.yaml").read_text())["objective"]["eta"] == 0
     assert capsys.readouterr().err == ""
+
+
+def _spawned_workers(pid: int) -> int:
+    """How many multiprocessing workers process ``pid`` has started (Linux /proc)."""
+    try:
+        children = Path(f"/proc/{pid}/task/{pid}/children").read_text().split()
+    except OSError:
+        return 0
+    count = 0
+    for child in children:
+        try:
+            cmdline = Path(f"/proc/{child}/cmdline").read_bytes()
+        except OSError:
+            continue
+        count += b"spawn_main" in cmdline
+    return count
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not Path("/proc/self/task").is_dir(), reason="needs Linux /proc")
+@pytest.mark.parametrize("after", [1.0, 4.0], ids=["workers-starting", "searching"])
+def test_ctrl_c_with_workers_is_one_line_and_exit_130(tmp_path, after):
+    # As a terminal's Ctrl-C: SIGINT to the whole process group, while the two workers are
+    # still importing the toolkit, or later while they score generations.
+    out = tmp_path / "out"
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    proc = subprocess.Popen([sys.executable, "-m", "planner.cli", "--workers", "2", "--quiet",
+                             "--out", str(out)], cwd=tmp_path, env=env, text=True,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            start_new_session=True)
+    try:
+        deadline = time.monotonic() + 120
+        while _spawned_workers(proc.pid) < 2 and proc.poll() is None:
+            assert time.monotonic() < deadline, "the workers never started"
+            time.sleep(0.05)
+        time.sleep(after)
+        os.killpg(proc.pid, signal.SIGINT)
+        stdout, stderr = proc.communicate(timeout=120)
+    finally:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    assert proc.returncode == 130, stderr
+    assert stderr == "plan-routes: interrupted\n"
+    assert "Traceback" not in stderr and stdout == ""
+    assert not out.exists()
