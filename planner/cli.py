@@ -44,6 +44,7 @@ _FLAGS = {
     "search_de.popsize": "--popsize",
     "search_de.workers": "--workers",
     "check_fits.shapes": "--shapes",
+    "parse_shapes.shapes": "--shapes",
 }
 
 

@@ -72,7 +72,7 @@ FLAGS = {
     "sample_weights.n": "--samples", "open_store.out": "--out",
     # both studies
     "run_tasks.workers": "--workers", "connect_scheduler.address": "--scheduler",
-    "parse_shapes.shapes": "--shapes",
+    "parse_shapes.shapes": "--shapes", "check_fits.shapes": "--shapes",
 }
 
 #: Error sources whose field is a place inside one flag's value (a part of ``--grid``, the
@@ -83,7 +83,6 @@ LOCATED = {
     "parse_grid": "--grid",
     "ResultStore": "--out",
     "PaperStudy.weights": "--weights",
-    "check_fits": "--shapes",
 }
 
 
