@@ -2,35 +2,44 @@
 
 The chain, one log at a time: :func:`read_log` (validated CSV) → :func:`segment_log`
 (edge and turn runs per antenna) → bearing lines (:func:`paper_lines`, the paper's raw
-maxima, or :func:`robust_lines`, model-fitted peaks) → :func:`paper_estimate` or
-:class:`RobustSolver` (robust weighted least squares inside the map) → :class:`Estimate`.
-:func:`localize` runs the whole chain; ``localize-emitter`` (:mod:`localize.cli`) is the
-command; :func:`localize.figure.draw_located` draws one result.
+maxima, or :func:`robust_lines`, model-fitted peaks with :class:`PeakOptions`) →
+:func:`paper_estimate` or :class:`RobustSolver` (robust weighted least squares inside the
+map) → :class:`Estimate`.  :func:`localize` runs the whole chain; ``localize-emitter``
+(:mod:`localize.cli`) is the command; :func:`draw_located` draws one result.
 
-``localize`` imports only :mod:`geometry` (never ``planner``, ``objectives`` or ``studies``).
+``localize`` imports only :mod:`geometry` from this project (never ``planner``,
+``objectives`` or ``studies``).
 """
 
 from __future__ import annotations
 
 from typing import Any
 
-from .logs import RssLog, read_log
-from .peaks import BearingLine, paper_lines, robust_lines
+from .estimate import Estimate
+from .lines import BearingLine, PeakFit
+from .logs import LOG_COLUMNS, RssLog, read_log
+from .ols import line_rows, paper_estimate, paper_solve
+from .options import PeakOptions
+from .peaks import fit_peaks, paper_lines, robust_lines
 from .pipeline import ESTIMATORS, Located, localize
+from .robust_solver import RobustSolver
 from .segments import Run, segment_log
-from .solve import Estimate, RobustSolver, paper_estimate
+from .sides import choose_sides
+from .uncertainty import CHI2_2_95, cep50, ellipse95
 
 __all__ = [
-    "ESTIMATORS", "BearingLine", "Estimate", "Located", "RobustSolver", "Run", "RssLog",
-    "draw_located", "localize", "paper_estimate", "paper_lines", "read_log", "robust_lines",
+    "CHI2_2_95", "ESTIMATORS", "LOG_COLUMNS",
+    "BearingLine", "Estimate", "Located", "PeakFit", "PeakOptions", "RobustSolver", "Run",
+    "RssLog",
+    "cep50", "choose_sides", "draw_located", "ellipse95", "fit_peaks", "line_rows",
+    "localize", "paper_estimate", "paper_lines", "paper_solve", "read_log", "robust_lines",
     "segment_log",
 ]
 
 
 def __getattr__(name: str) -> Any:
-    # matplotlib is imported only when a picture is wanted.
     if name == "draw_located":
-        from .figure import draw_located
+        from .figure import draw_located  # noqa: PLC0415 - matplotlib only when drawing
 
         return draw_located
     raise AttributeError(f"module 'localize' has no attribute {name!r}")

@@ -7,14 +7,16 @@
                      [--level-drop-db DB] [--json] [--plot FILE]
 
 Every argument, the map, the plan and every log are read and validated before any output,
-so bad input ends as one stderr line (file, row and column for a log), exit status 2, and
-nothing written.  A valid log that yields fewer than two lines is not an error: its result
-is ``success: false`` with the reason, exit status 0.
+so bad input ends as one stderr line (``localize-emitter: error: ...``, naming the file,
+row and column for a log), exit status 2, and nothing written.  A valid log that yields
+fewer than two lines is not an error: its result is ``success: false`` with the reason,
+exit status 0.
 
 Output, in input order: one readable line per log, or with ``--json`` one JSON object per
-log per line (DESIGN.md's estimate fields plus ``cep50_m``, ``reason`` and ``estimator``).
-``--plot FILE`` (one log only) also writes a PNG of the map, the routes, the lines, the
-estimate and its 95 % ellipse.  One :class:`~localize.solve.RobustSolver` serves all logs.
+log per line (the estimate fields of ``docs/contracts.md`` plus ``cep50_m``, ``reason``
+and ``estimator``).  ``--plot FILE`` (one log only) also writes a PNG of the map, the
+routes, the lines, the estimate and its 95 % ellipse.  One :class:`~localize.RobustSolver`
+serves all logs.
 
 The map is ``--map`` when given, else the plan's map, else none (then success only needs
 two lines).
@@ -27,32 +29,38 @@ import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import Any
 
-from geometry.commandline import cli_errors, parse_number
-from geometry.errors import InputError, describe
-from geometry.maps import load_map
+from geometry import InputError, load_map
+from geometry.commandline import cli_errors, make_parser, parse_number
+from geometry.errors import describe
 from geometry.planfile import load_plan
 
 from .logs import read_log
 from .pipeline import ESTIMATORS, Located, localize
-from .solve import RobustSolver
+from .robust_solver import RobustSolver
 
 __all__ = ["main", "parse_args", "summary_line"]
 
 PROG = "localize-emitter"
 
-
-class _Parser(argparse.ArgumentParser):
-    def error(self, message: str) -> NoReturn:
-        # argparse prints usage plus the error; the contract is one line.
-        raise InputError(PROG, "arguments", "valid arguments (see --help)", message)
+#: The library keywords this command sets, and the flag that sets each.
+FLAGS = {
+    "localize.estimator": "--estimator",
+    "localize.shadowing_db": "--shadowing-db",
+    "localize.shadowing_corr_m": "--shadowing-corr",
+    "localize.level_drop_db": "--level-drop-db",
+    "PeakOptions.shadowing_db": "--shadowing-db",
+    "PeakOptions.shadowing_corr_m": "--shadowing-corr",
+    "PeakOptions.level_drop_db": "--level-drop-db",
+}
 
 
 def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     """Parse and check the command line (not the files); raises InputError."""
-    p = _Parser(prog=PROG, description="Estimate a concealed emitter's position from RSS logs.")
-    p.add_argument("logs", nargs="+", metavar="LOG.csv", help="RSS log(s), DESIGN.md CSV")
+    p = make_parser(PROG, "Estimate a concealed emitter's position from RSS logs.")
+    p.add_argument("logs", nargs="+", metavar="LOG.csv",
+                   help="RSS log(s), the contract CSV of docs/contracts.md")
     p.add_argument("--map", default=None,
                    help="map file (native YAML, ROS map_server YAML or GeoJSON); "
                         "default: the plan's map, or none")
@@ -142,7 +150,7 @@ def _main(argv: Sequence[str] | None = None) -> int:
     return 0
 
 
-main = cli_errors(PROG)(_main)
+main = cli_errors(PROG, flags=FLAGS)(_main)
 
 if __name__ == "__main__":
     sys.exit(main())

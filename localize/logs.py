@@ -1,45 +1,7 @@
-"""Reading and validating an RSS log: the DESIGN.md contract CSV
-``robot,t,x,y,yaw,antenna,offset,rss_dbm``, one row per reading.
-
-The log is the localizer's primary input (a real robot writes the same file as the
-validation simulator, :func:`studies.simulate.write_log`).  :func:`read_log` either returns a
-fully validated :class:`RssLog` or raises one :class:`~geometry.errors.InputError` whose
-one-line message names the file, the row and the column and says what was expected and what
-was found, e.g.::
-
-    run1.csv: row 7, column yaw: expected a finite yaw in radians within [-2π, 2π], found '7.5'
-
-Rows are numbered as lines of the file, 1-based, the header being row 1 (for a quoted field
-that spans lines, the last line of the record).
-
-What is accepted
-    * UTF-8 text (a leading byte-order mark is ignored), comma separated, ``csv`` quoting.
-    * A header naming every contract column exactly once, in any order (names are compared
-      after stripping surrounding blanks, case-sensitively).  Extra columns are allowed and
-      ignored; their values are not checked.
-    * Blank lines anywhere (skipped).  Surrounding blanks in a field are ignored.
-    * A header and no data rows: a valid, empty log.
-    * ``robot`` and ``antenna``: any non-empty text.
-    * ``t``, ``x``, ``y``, ``offset``: finite numbers (Python ``float`` syntax); ``t`` in
-      seconds, non-decreasing within each robot (equal times are the antennas of one pose);
-      ``yaw`` a finite number in [−2π, 2π].
-    * ``rss_dbm``: a finite number, or an empty field for "nothing received" (kept as NaN).
-      The text ``nan`` or ``inf`` is an error: a missing reading is written as an empty field.
-
-What is refused (each an ``InputError``; field ``""`` for the whole file, ``"header"`` for the
-header, else ``"row N, column C"``): a missing, unreadable or binary (NUL byte) file, text that
-is not UTF-8, malformed CSV, an empty file, a header without a contract column or with one
-twice, a row with another number of fields than the header, text or an empty field in a
-number column, NaN or ±inf in ``t``, ``x``, ``y``, ``yaw``, ``offset`` or ``rss_dbm``, ``yaw``
-outside [−2π, 2π], an empty ``robot`` or ``antenna``, time going backwards within a robot.
-When a file has several problems the one in the earliest row is reported (then the leftmost
-contract column).
-
-Speed: the fields are split by :mod:`csv` (with the cyclic garbage collector paused, since it
-would otherwise spend most of the time scanning the row lists) and each number column is
-converted in one pass; the checks are vectorised and only the failing row is looked up, so
-100 000 rows read in about 0.2 s.
-"""
+"""Reading and validating an RSS log, the contract CSV
+``robot,t,x,y,yaw,antenna,offset,rss_dbm`` (one row per reading; ``docs/contracts.md``):
+:func:`read_log` and :meth:`RssLog.from_columns` return an :class:`RssLog` or raise one
+:class:`~geometry.errors.InputError` naming the file, the row and the column."""
 
 from __future__ import annotations
 
@@ -55,11 +17,12 @@ from typing import Any
 
 import numpy as np
 
-from geometry.errors import InputError, describe
+from geometry import InputError
+from geometry.errors import describe
 
 __all__ = ["LOG_COLUMNS", "YAW_LIMIT", "RssLog", "read_log"]
 
-#: The contract columns of an RSS log, in the order :func:`studies.simulate.write_log` writes.
+#: The contract columns of an RSS log, in the order the validation simulator writes them.
 LOG_COLUMNS = ("robot", "t", "x", "y", "yaw", "antenna", "offset", "rss_dbm")
 #: Largest accepted ``|yaw|``, radians.
 YAW_LIMIT = 2.0 * math.pi
@@ -129,11 +92,12 @@ class RssLog:
             arr = (np.array(raw, dtype=str) if name in ("robot", "antenna")
                    else np.array(raw, dtype=float))
             if arr.ndim != 1:
-                raise ValueError(f"RssLog.{name} must be 1-D, got shape {arr.shape}")
+                raise InputError("RssLog", name, "a 1-D array", f"shape {arr.shape}")
             if n is None:
                 n = arr.shape[0]
             elif arr.shape[0] != n:
-                raise ValueError(f"RssLog.{name} has {arr.shape[0]} entries, expected {n}")
+                raise InputError("RssLog", name, f"{n} entries, as many as robot",
+                                 f"{arr.shape[0]} entries")
             object.__setattr__(self, name, _readonly(arr))
 
     def __len__(self) -> int:
@@ -155,10 +119,21 @@ class RssLog:
         """Build and validate a log from in-memory columns, as :func:`read_log` would.
 
         ``columns`` maps at least :data:`LOG_COLUMNS` to equal-length sequences (the dict
-        :func:`studies.simulate.simulate_log` returns; other keys are ignored).  NaN in
-        ``rss_dbm`` means no reading.  The checks are those of :func:`read_log`, and a
-        problem is reported at the row it would have in the file
-        :func:`studies.simulate.write_log` writes (data row ``i``, 0-based, is row ``i + 2``).
+        the validation simulator returns; other keys are ignored).  NaN in ``rss_dbm``
+        means no reading.  The checks are those of :func:`read_log`, and a problem is
+        reported at the row it would have in the file the simulator writes (data row
+        ``i``, 0-based, is row ``i + 2``).
+
+        Examples
+        --------
+        >>> from localize import RssLog
+        >>> columns = {"robot": ["r0", "r0"], "t": [0.0, 0.2], "x": [1.0, 1.1],
+        ...            "y": [2.0, 2.0], "yaw": [0.0, 7.5], "antenna": ["omni", "omni"],
+        ...            "offset": [0.0, 0.0], "rss_dbm": [-41.5, float("nan")]}
+        >>> RssLog.from_columns(columns, source="run1")
+        Traceback (most recent call last):
+        ...
+        geometry.errors.InputError: run1: row 3, column yaw: expected a finite yaw in radians within [-2π, 2π], found 7.5
         """
         src = str(source)
         for c in LOG_COLUMNS:
@@ -336,7 +311,7 @@ def read_log(path: str | os.PathLike[str]) -> RssLog:
     Parameters
     ----------
     path
-        The CSV file (see the module notes for what is accepted).
+        The CSV file (see the Notes for what is accepted).
 
     Returns
     -------
@@ -347,11 +322,73 @@ def read_log(path: str | os.PathLike[str]) -> RssLog:
     ------
     InputError
         One line naming the file, the row and the column (``"header"`` for header problems,
-        no field for an unreadable or binary file), what was expected and what was found.
+        no field for an unreadable or binary file), what was expected and what was found,
+        e.g. ``run1.csv: row 7, column yaw: expected a finite yaw in radians within
+        [-2π, 2π], found '7.5'``.
+
+    Notes
+    -----
+    Rows are numbered as lines of the file, 1-based, the header being row 1 (for a quoted
+    field that spans lines, the last line of the record).
+
+    Accepted: UTF-8 text (a leading byte-order mark is ignored), comma separated, ``csv``
+    quoting; a header naming every contract column exactly once, in any order (names
+    compared after stripping surrounding blanks, case-sensitively), extra columns allowed
+    and ignored (their values are not checked); blank lines anywhere (skipped);
+    surrounding blanks in a field (ignored); a header and no data rows (a valid, empty
+    log).  ``robot`` and ``antenna``: any non-empty text.  ``t``, ``x``, ``y``,
+    ``offset``: finite numbers (Python ``float`` syntax); ``t`` in seconds,
+    non-decreasing within each robot (equal times are the antennas of one pose).
+    ``yaw``: a finite number in [−2π, 2π].  ``rss_dbm``: a finite number, or an empty
+    field for "nothing received" (kept as NaN); the text ``nan`` or ``inf`` is an error.
+
+    Refused, each an ``InputError`` (field ``""`` for the whole file, ``"header"`` for
+    the header, else ``"row N, column C"``): a missing, unreadable or binary (NUL byte)
+    file, text that is not UTF-8, malformed CSV, an empty file, a header without a
+    contract column or with one twice, a row with another number of fields than the
+    header, text or an empty field in a number column, NaN or ±inf in a number column
+    (``rss_dbm`` included), ``yaw`` outside [−2π, 2π], an empty ``robot`` or
+    ``antenna``, time going backwards within a robot.  When a file has several problems
+    the one in the earliest row is reported (then the leftmost contract column).
+
+    The fields are split by :mod:`csv` with the cyclic garbage collector paused (it would
+    otherwise spend most of the time scanning the row lists), each number column is
+    converted in one pass, the checks are vectorised and only the failing row is looked
+    up.
+
+    Examples
+    --------
+    >>> import pathlib, tempfile
+    >>> from localize import read_log
+    >>> with tempfile.TemporaryDirectory() as folder:
+    ...     path = pathlib.Path(folder) / "run1.csv"
+    ...     _ = path.write_text("robot,t,x,y,yaw,antenna,offset,rss_dbm\\n"
+    ...                         "r0,0.0,1.0,2.0,0.0,omni,0.0,-41.5\\n"
+    ...                         "r0,0.2,1.1,2.0,0.0,omni,0.0,\\n", encoding="utf-8")
+    ...     log = read_log(path)
+    >>> len(log), log.robots(), log.rss.tolist()
+    (2, ('r0',), [-41.5, nan])
     """
     source = str(path)
     with _no_gc():
         return _parse(source, _read_text(path, source))
+
+
+def _column_index(source: str, header: list[str], header_line: int) -> dict[str, int]:
+    """The position in the header of every contract column, each present exactly once."""
+    where = f"header (row {header_line})"
+    index: dict[str, int] = {}
+    for c in LOG_COLUMNS:
+        hits = [k for k, name in enumerate(header) if name == c]
+        if not hits:
+            raise InputError(source, "header",
+                             f"the column {c!r} (a header with {','.join(LOG_COLUMNS)})",
+                             f"no such column in the {where}: {describe(','.join(header))}")
+        if len(hits) > 1:
+            raise InputError(source, "header", f"the column {c!r} once",
+                             f"it in columns {hits[0] + 1} and {hits[1] + 1} of the {where}")
+        index[c] = hits[0]
+    return index
 
 
 def _parse(source: str, text: str) -> RssLog:
@@ -393,19 +430,7 @@ def _parse(source: str, text: str) -> RssLog:
         lens = lens[data]
     del records
 
-    where = f"header (row {header_line})"
-    index: dict[str, int] = {}
-    for c in LOG_COLUMNS:
-        hits = [k for k, name in enumerate(header) if name == c]
-        if not hits:
-            raise InputError(source, "header",
-                             f"the column {c!r} (a header with {','.join(LOG_COLUMNS)})",
-                             f"no such column in the {where}: {describe(','.join(header))}")
-        if len(hits) > 1:
-            raise InputError(source, "header", f"the column {c!r} once",
-                             f"it in columns {hits[0] + 1} and {hits[1] + 1} of the {where}")
-        index[c] = hits[0]
-
+    index = _column_index(source, header, header_line)
     width = len(header)
     if rows:
         wrong = np.flatnonzero(lens != width)

@@ -1,73 +1,5 @@
 """Splitting each robot's RSS log into straight runs (edges) and in-place turns, from the
-poses alone.
-
-A robot patrols by driving straight edges and turning in place at the vertices
-(:mod:`studies.traversal`, DESIGN.md).  :func:`segment_log` recovers that structure from the
-logged poses, with no plan needed, and groups the runs that repeat the same edge or turn on
-later laps, so that a transient emitter heard on only some laps still gets its line.
-
-Method, per robot
-    1. **Poses.** The robot's rows are in time order (checked by :func:`localize.logs.read_log`);
-       rows with the same ``t`` are the antennas of one pose, and the first row of each time
-       stamp gives the pose.
-    2. **Noise scales, from the data.**  Along an edge the position is linear in time and the
-       yaw constant; in a turn the position is constant and the yaw linear in time.  So the
-       residual of each pose against the linear interpolation (in time) of its two neighbours
-       is pure noise except at the few poses where the motion changes, and a median-based
-       scale of those residuals estimates the pose noise σp (x and y pooled) and the heading
-       noise σh, each floored at :data:`NOISE_FLOOR_M` / :data:`NOISE_FLOOR_RAD`.
-    3. **Step evidence.**  Each transition between consecutive poses (a *step*) scores the
-       log-likelihood ratio "rotation in place" against "translation" from the
-       least-squares yaw rate and velocity over the :data:`WINDOW_POSES` poses centred on it.
-       The pose noise is white, not accumulating, so a window sees a turn's rotation or an
-       edge's travel several times above the noise where one step does not (a 5° step
-       against 1° heading noise, a 0.1 m step against 5 cm pose noise); a symmetric window
-       keeps the change of sign of the evidence at the change of motion.  The yaw rate is
-       ``N(±ω, se²)`` in a turn and ``N(0, se²)`` on an edge; the speed is Rayleigh in a turn
-       and Rician about ``v`` on an edge; ``se`` is the regression's standard error from σh
-       or σp.  Each term is clipped to ±:data:`LLR_CLIP`, so no single window, outlier or
-       model mismatch dominates.  The turn rate ω first comes from the clearly rotating
-       windows (rate above 3 standard errors) for a yaw-only pass; then ω and the speed v
-       are re-estimated from that pass's runs and a second pass uses both terms.  Since the
-       rates are per second, missing readings only widen a window.
-    4. **Labels.**  A two-state Viterbi pass chooses the labelling with the best total
-       evidence minus :data:`SWITCH_PENALTY` per change of state, which removes isolated
-       noisy steps while keeping the change points where the evidence changes sign.
-       Contiguous translation steps form an edge run, contiguous rotation steps a turn run;
-       the pose where one ends and the next begins belongs to both (the traversal reads
-       there on the edge and again at the start of the turn).
-    5. **Geometry.**  A turn's ``apex`` is the mean of its positions; turns of less than
-       :data:`MIN_TURN_RAD` (net yaw change) are dropped.  An edge's line is a total least
-       squares fit (the principal direction through the mean) of its positions, together
-       with the positions of the kept turns of the same robot whose apex lies within
-       :data:`GROUP_DISTANCE_M` of either end of a first fit: the robot turns in place at
-       the ends of an edge, so those turns lie on its line and anchor it far better than the
-       one pose at each end (on a 1 m edge with 5 cm pose noise this cuts the heading error
-       from about 3° to about 1°).  ``start`` and ``end`` are the projections onto the line
-       of those turns' apexes, or, at an end with no such turn, of the first or last pose.
-       This also closes the loop for the first edge of a log, whose start vertex is turned
-       at only at the end of the lap.  The ``heading`` is the direction of travel along the
-       line (the sign of the fitted position against time).  Edges shorter than
-       ``min_edge_length`` (start to end) are dropped.
-    6. **Groups.**  In time order, an edge joins an earlier group of the same robot whose
-       mean start and mean end lie within :data:`GROUP_DISTANCE_M` and mean heading within
-       :data:`GROUP_HEADING_RAD`; a turn one whose mean apex lies within
-       :data:`GROUP_DISTANCE_M`; otherwise it opens a new group.  Group ids count from 0 over
-       the whole log (robots in order of first appearance), edges and turns alike; runs of
-       different robots never share a group.
-
-The plan (optional)
-    With ``plan`` (a :class:`geometry.planfile.PlanFile`), an edge of a robot the plan
-    names whose start and end lie within :data:`GROUP_DISTANCE_M` of the ends of one of the
-    plan's edges, and whose heading is within :data:`GROUP_HEADING_RAD` of it, is snapped to
-    that edge (start, end and heading taken from the plan), and a turn whose apex lies within
-    :data:`GROUP_DISTANCE_M` of a vertex of the plan is snapped to that vertex.  Rows and
-    groups are found from the log alone either way; runs that match nothing in the plan
-    keep their fitted geometry.
-
-Each (run, antenna) pair gives one :class:`Run`, holding that antenna's rows of the run; an
-antenna with no row in a run (all its readings lost) gives none.
-"""
+poses alone, grouped across laps (:func:`segment_log`, :class:`Run`)."""
 
 from __future__ import annotations
 
@@ -77,8 +9,11 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.special import i0e
 
+from geometry import InputError
+from geometry.errors import describe
 from geometry.planfile import PlanFile
 
+from .angles import wrap_angle
 from .logs import RssLog
 
 __all__ = [
@@ -172,10 +107,6 @@ class _Piece:
     heading: float
     apex: np.ndarray
     group: int = -1
-
-
-def _wrap(a: np.ndarray | float) -> np.ndarray | float:
-    return (np.asarray(a) + np.pi) % (2.0 * np.pi) - np.pi
 
 
 # --------------------------------------------------------------------------- evidence
@@ -276,8 +207,42 @@ def _spans(labels: np.ndarray) -> list[tuple[bool, int, int]]:
 
 
 def _label_steps(t: np.ndarray, x: np.ndarray, y: np.ndarray, yaw: np.ndarray) -> np.ndarray:
-    """True where the step from pose i to pose i+1 is a rotation in place."""
-    a = np.asarray(_wrap(np.diff(yaw)))
+    """True where the step from pose i to pose i+1 is a rotation in place.
+
+    Notes
+    -----
+    **Noise scales, from the data.**  Along an edge the position is linear in time and
+    the yaw constant; in a turn the position is constant and the yaw linear in time.
+    So the residual of each pose against the linear interpolation (in time) of its two
+    neighbours is pure noise except at the few poses where the motion changes, and a
+    median-based scale of those residuals estimates the pose noise σp (x and y pooled)
+    and the heading noise σh, each floored at :data:`NOISE_FLOOR_M` /
+    :data:`NOISE_FLOOR_RAD`.
+
+    **Step evidence.**  Each transition between consecutive poses (a *step*) scores
+    the log-likelihood ratio "rotation in place" against "translation" from the
+    least-squares yaw rate and velocity over the :data:`WINDOW_POSES` poses centred on
+    it.  The pose noise is white, not accumulating, so a window sees a turn's rotation
+    or an edge's travel several times above the noise where one step does not (a 5°
+    step against 1° heading noise, a 0.1 m step against 5 cm pose noise); a symmetric
+    window keeps the change of sign of the evidence at the change of motion.  The yaw
+    rate is ``N(±ω, se²)`` in a turn and ``N(0, se²)`` on an edge; the speed is
+    Rayleigh in a turn and Rician about ``v`` on an edge; ``se`` is the regression's
+    standard error from σh or σp.  Each term is clipped to ±:data:`LLR_CLIP`, so no
+    single window, outlier or model mismatch dominates.  The turn rate ω first comes
+    from the clearly rotating windows (rate above 3 standard errors) for a yaw-only
+    pass; then ω and the speed v are re-estimated from that pass's runs and a second
+    pass uses both terms.  Since the rates are per second, missing readings only widen
+    a window.
+
+    **Labels.**  A two-state Viterbi pass chooses the labelling with the best total
+    evidence minus :data:`SWITCH_PENALTY` per change of state, which removes isolated
+    noisy steps while keeping the change points where the evidence changes sign.
+    Contiguous translation steps form an edge run, contiguous rotation steps a turn
+    run; the pose where one ends and the next begins belongs to both (the traversal
+    reads there on the edge and again at the start of the turn).
+    """
+    a = np.asarray(wrap_angle(np.diff(yaw)))
     yaw_u = yaw[0] + np.concatenate([[0.0], np.cumsum(a)])
     sigma_p = _robust_scale(np.concatenate([_interp_residuals(t, x), _interp_residuals(t, y)]),
                             NOISE_FLOOR_M)
@@ -342,11 +307,27 @@ def _project(point: np.ndarray, center: np.ndarray, u: np.ndarray) -> np.ndarray
 
 def _pieces(t: np.ndarray, xy: np.ndarray, yaw: np.ndarray, min_edge_length: float
             ) -> list[_Piece]:
-    """The kept edges and turns of one robot, in time order."""
+    """The kept edges and turns of one robot, in time order.
+
+    Notes
+    -----
+    **Geometry.**  A turn's ``apex`` is the mean of its positions; turns of less than
+    :data:`MIN_TURN_RAD` (net yaw change) are dropped.  An edge's line is a total
+    least squares fit (the principal direction through the mean) of its positions,
+    together with the positions of the kept turns of the same robot whose apex lies
+    within :data:`GROUP_DISTANCE_M` of either end of a first fit: the robot turns in
+    place at the ends of an edge, so those turns lie on its line and anchor it far
+    better than the one pose at each end.  ``start`` and ``end`` are the projections
+    onto the line of those turns' apexes, or, at an end with no such turn, of the
+    first or last pose.  This also closes the loop for the first edge of a log, whose
+    start vertex is turned at only at the end of the lap.  The ``heading`` is the
+    direction of travel along the line (the sign of the fitted position against
+    time).  Edges shorter than ``min_edge_length`` (start to end) are dropped.
+    """
     if t.size < 2:
         return []
     labels = _label_steps(t, xy[:, 0], xy[:, 1], yaw)
-    a = np.asarray(_wrap(np.diff(yaw)))
+    a = np.asarray(wrap_angle(np.diff(yaw)))
     nan2 = np.array([math.nan, math.nan])
     turns: list[_Piece] = []
     edges: list[tuple[int, int]] = []
@@ -386,14 +367,25 @@ def _pieces(t: np.ndarray, xy: np.ndarray, yaw: np.ndarray, min_edge_length: flo
         end = _project(apexes[ends[1]], center, u) if ends[1] is not None else center + s[-1] * u
         if float((end - start) @ u) < min_edge_length:
             continue
-        heading = float(_wrap(math.atan2(u[1], u[0])))
+        heading = float(wrap_angle(math.atan2(u[1], u[0])))
         kept.append(_Piece(EDGE, p0, p1, start, end, heading, nan2))
     kept.sort(key=lambda p: (p.p0, p.p1))
     return kept
 
 
 def _snap(pieces: list[_Piece], waypoints: np.ndarray) -> None:
-    """Snap edges and turns that match the plan's patrol to its edges and vertices."""
+    """Snap edges and turns that match the plan's patrol to its edges and vertices.
+
+    Notes
+    -----
+    An edge of a robot the plan names whose start and end lie within
+    :data:`GROUP_DISTANCE_M` of the ends of one of the plan's edges, and whose heading is
+    within :data:`GROUP_HEADING_RAD` of it, is snapped to that edge (start, end and
+    heading taken from the plan), and a turn whose apex lies within
+    :data:`GROUP_DISTANCE_M` of a vertex of the plan is snapped to that vertex.  Rows and
+    groups are found from the log alone either way; runs that match nothing in the plan
+    keep their fitted geometry.
+    """
     ends = np.roll(waypoints, -1, axis=0)
     dirs = ends - waypoints
     headings = np.arctan2(dirs[:, 1], dirs[:, 0])
@@ -406,16 +398,26 @@ def _snap(pieces: list[_Piece], waypoints: np.ndarray) -> None:
             continue
         ds = np.hypot(*(waypoints - p.start).T)
         de = np.hypot(*(ends - p.end).T)
-        dh = np.abs(np.asarray(_wrap(headings - p.heading)))
+        dh = np.abs(np.asarray(wrap_angle(headings - p.heading)))
         ok = (ds <= GROUP_DISTANCE_M) & (de <= GROUP_DISTANCE_M) & (dh <= GROUP_HEADING_RAD)
         if ok.any():
             k = int(np.argmin(np.where(ok, ds + de, np.inf)))
             p.start, p.end = waypoints[k].copy(), ends[k].copy()
-            p.heading = float(_wrap(headings[k]))
+            p.heading = float(wrap_angle(headings[k]))
 
 
 def _group(pieces: list[_Piece], next_id: int) -> int:
-    """Assign group ids to one robot's pieces (time order); returns the next free id."""
+    """Assign group ids to one robot's pieces (time order); returns the next free id.
+
+    Notes
+    -----
+    **Groups.**  In time order, an edge joins an earlier group of the same robot whose
+    mean start and mean end lie within :data:`GROUP_DISTANCE_M` and mean heading
+    within :data:`GROUP_HEADING_RAD`; a turn one whose mean apex lies within
+    :data:`GROUP_DISTANCE_M`; otherwise it opens a new group.  Group ids count from 0
+    over the whole log (robots in order of first appearance), edges and turns alike;
+    runs of different robots never share a group.
+    """
     groups: list[dict] = []
     for p in pieces:
         best, best_cost = None, math.inf
@@ -430,7 +432,7 @@ def _group(pieces: list[_Piece], next_id: int) -> int:
                 ds = float(np.hypot(*(g["start"] / m - p.start)))
                 de = float(np.hypot(*(g["end"] / m - p.end)))
                 mean_heading = math.atan2(g["dir"][1], g["dir"][0])
-                dh = abs(float(_wrap(mean_heading - p.heading)))
+                dh = abs(float(wrap_angle(mean_heading - p.heading)))
                 ok = ds <= GROUP_DISTANCE_M and de <= GROUP_DISTANCE_M and dh <= GROUP_HEADING_RAD
                 cost = ds + de
             if ok and cost < best_cost:
@@ -454,6 +456,42 @@ def _group(pieces: list[_Piece], next_id: int) -> int:
 # --------------------------------------------------------------------------- entry point
 
 
+def _antenna_runs(log: RssLog, robot: str, rows: np.ndarray, t: np.ndarray,
+                  pieces: list[_Piece]) -> list[Run]:
+    """One :class:`Run` per piece and antenna of one robot (``rows`` its rows, ``t`` its
+    pose times), antennas in order of first appearance; none for an antenna with no row
+    in the piece."""
+    runs: list[Run] = []
+    t_rows = log.t[rows]
+    ant_rows = log.antenna[rows]
+    _, first_ant = np.unique(ant_rows, return_index=True)
+    antennas = [str(ant_rows[k]) for k in np.sort(first_ant)]
+    for p in pieces:
+        lo = int(np.searchsorted(t_rows, t[p.p0], side="left"))
+        hi = int(np.searchsorted(t_rows, t[p.p1], side="right"))
+        span = rows[lo:hi]
+        span_ant = ant_rows[lo:hi]
+        for ant in antennas:
+            mine = span[span_ant == ant]
+            if mine.size == 0:
+                continue
+            mine = mine.copy()
+            mine.setflags(write=False)
+            runs.append(Run(
+                robot=robot,
+                kind=p.kind,
+                antenna=ant,
+                offset=float(log.offset[mine[0]]),
+                rows=mine,
+                group=p.group,
+                start=(float(p.start[0]), float(p.start[1])),
+                end=(float(p.end[0]), float(p.end[1])),
+                heading=float(p.heading),
+                apex=(float(p.apex[0]), float(p.apex[1])),
+            ))
+    return runs
+
+
 def segment_log(log: RssLog, *, plan: PlanFile | None = None,
                 min_edge_length: float = 0.5) -> list[Run]:
     """Split every robot's log into edge and turn runs, per antenna, grouped across laps.
@@ -461,9 +499,9 @@ def segment_log(log: RssLog, *, plan: PlanFile | None = None,
     Parameters
     ----------
     log
-        A validated log (:func:`localize.logs.read_log`).
+        A validated log (:func:`localize.read_log`).
     plan
-        Optional plan: matching edges and turns are snapped to it (module notes); never
+        Optional plan: matching edges and turns are snapped to it (Notes); never
         needed.
     min_edge_length
         Straight runs shorter than this (metres, start to end) are dropped.
@@ -475,6 +513,47 @@ def segment_log(log: RssLog, *, plan: PlanFile | None = None,
         order of first appearance in the robot's rows.  Empty when nothing qualifies (for
         an empty log, or a robot that never drives ``min_edge_length`` nor turns
         :data:`MIN_TURN_RAD`).
+
+    Raises
+    ------
+    InputError
+        ``segment_log: min_edge_length`` when it is not a finite length >= 0.
+
+    Notes
+    -----
+    A robot patrols by driving straight edges and turning in place at the vertices
+    (``docs/model.md``).  This recovers that structure from the logged poses, with no
+    plan needed, and groups the runs that repeat the same edge or turn on later laps, so
+    that a transient emitter heard on only some laps still gets its line.  Per robot, the
+    poses are the first row of each time stamp (rows with the same ``t`` are the antennas
+    of one pose; :func:`localize.read_log` checked the time order).  Each step between
+    consecutive poses is labelled a rotation in place or a translation from the poses'
+    own noise (:func:`_label_steps`); contiguous labels form the turns and edges, whose
+    geometry is fitted (:func:`_pieces`); repeated passes are grouped (:func:`_group`)
+    and, with ``plan``, snapped to the planned patrol (:func:`_snap`).
+
+    Each (run, antenna) pair gives one :class:`Run`, holding that antenna's rows of the
+    run; an antenna with no row in a run (all its readings lost) gives none.
+
+    Examples
+    --------
+    A robot drives 5 m east, turns in place by 90° and drives 5 m north:
+
+    >>> import numpy as np
+    >>> from localize import RssLog, segment_log
+    >>> s = np.linspace(0.0, 5.0, 51)
+    >>> x = np.r_[s, np.full(19, 5.0), np.full(51, 5.0)]
+    >>> y = np.r_[np.zeros(51), np.zeros(19), s]
+    >>> yaw = np.r_[np.zeros(51), np.linspace(0.0, np.pi / 2, 19), np.full(51, np.pi / 2)]
+    >>> n = x.size
+    >>> log = RssLog.from_columns({
+    ...     "robot": ["r0"] * n, "t": 0.2 * np.arange(n), "x": x, "y": y, "yaw": yaw,
+    ...     "antenna": ["omni"] * n, "offset": np.zeros(n), "rss_dbm": np.full(n, -40.0)})
+    >>> for r in segment_log(log):  # kind, group, start and end
+    ...     print(r.kind, r.group, [round(v, 3) + 0.0 for v in (*r.start, *r.end)])
+    edge 0 [0.0, 0.0, 5.0, 0.0]
+    turn 1 [5.0, 0.0, 5.0, 0.0]
+    edge 2 [5.0, 0.0, 5.0, 5.0]
     """
     if not isinstance(log, RssLog):
         raise TypeError(f"log must be an RssLog, got {type(log).__name__}")
@@ -482,7 +561,8 @@ def segment_log(log: RssLog, *, plan: PlanFile | None = None,
         raise TypeError(f"plan must be a geometry.planfile.PlanFile, got {type(plan).__name__}")
     min_len = float(min_edge_length)
     if not math.isfinite(min_len) or min_len < 0:
-        raise ValueError(f"min_edge_length must be a finite length >= 0, got {min_edge_length!r}")
+        raise InputError("segment_log", "min_edge_length", "a finite length >= 0",
+                         describe(min_edge_length))
 
     runs: list[Run] = []
     next_id = 0
@@ -499,30 +579,5 @@ def segment_log(log: RssLog, *, plan: PlanFile | None = None,
         if plan is not None and robot in plan.robot_ids:
             _snap(pieces, plan.patrols[plan.robot_ids.index(robot)].waypoints)
 
-        ant_rows = log.antenna[rows]
-        _, first_ant = np.unique(ant_rows, return_index=True)
-        antennas = [str(ant_rows[k]) for k in np.sort(first_ant)]
-        for p in pieces:
-            lo = int(np.searchsorted(t_rows, t[p.p0], side="left"))
-            hi = int(np.searchsorted(t_rows, t[p.p1], side="right"))
-            span = rows[lo:hi]
-            span_ant = ant_rows[lo:hi]
-            for ant in antennas:
-                mine = span[span_ant == ant]
-                if mine.size == 0:
-                    continue
-                mine = mine.copy()
-                mine.setflags(write=False)
-                runs.append(Run(
-                    robot=robot,
-                    kind=p.kind,
-                    antenna=ant,
-                    offset=float(log.offset[mine[0]]),
-                    rows=mine,
-                    group=p.group,
-                    start=(float(p.start[0]), float(p.start[1])),
-                    end=(float(p.end[0]), float(p.end[1])),
-                    heading=float(p.heading),
-                    apex=(float(p.apex[0]), float(p.apex[1])),
-                ))
+        runs.extend(_antenna_runs(log, robot, rows, t, pieces))
     return runs
