@@ -14,11 +14,11 @@ import pytest
 import shapely
 
 from geometry import Patrol, Sensing, coverage, map_from_polygons
+from geometry.commandline import cli_errors
+from geometry.errors import InputError
 from geometry.planfile import PlanFile, load_plan
-from localize.cli import main
-from localize.logs import read_log
-from localize.pipeline import Located, localize
-from localize.solve import RobustSolver
+from localize import Located, RobustSolver, localize, read_log
+from localize.cli import FLAGS, PROG, main
 from objectives import metrics
 from planner.plan import Plan, write_plan
 from studies.rf import observe, received_power_dbm
@@ -33,7 +33,7 @@ FIELDS = {"log", "success", "x", "y", "lines_used", "covariance", "error_ellipse
           "cep50_m", "reason", "estimator"}
 
 # (antenna, patrols, emitter inside the explicit region of robot `k`, k).  One emitter per
-# antenna: these test the pipeline and the command.  The issue's claim over all of E_r is
+# antenna: these test the pipeline and the command.  The accuracy claim over all of E_r is
 # measured by benchmarks/bench_noise_free.py, and the paper estimator does NOT meet it for
 # directional antennas (raw maxima are biased by the distance term; median 0.35 m there).
 CASES = {
@@ -105,13 +105,33 @@ def test_localize_world_defaults_to_plan_and_reused_solver_is_exact(setup):
 
 
 def test_localize_rejects_unknown_estimator(setup):
-    from geometry.errors import InputError
-
-    with pytest.raises(InputError, match="--estimator"):
+    with pytest.raises(InputError, match="localize: estimator"):
         localize(read_log(setup["omni"][2]), estimator="magic")
 
 
+def test_localize_names_its_keywords_in_errors(setup):
+    log = read_log(setup["omni"][2])
+    with pytest.raises(InputError) as info:
+        localize(log, level_drop_db=0.0)
+    assert (info.value.source, info.value.field) == ("localize", "level_drop_db")
+    with pytest.raises(InputError) as info:
+        localize(log, estimator="paper", shadowing_corr_m=-1.0)  # checked for either
+    assert (info.value.source, info.value.field) == ("localize", "shadowing_corr_m")
+
+
 # --------------------------------------------------------------------------- command
+
+
+def test_cli_translates_library_keywords_to_flags(capsys):
+    for source, field, flag in (("PeakOptions", "level_drop_db", "--level-drop-db"),
+                                ("localize", "shadowing_db", "--shadowing-db"),
+                                ("localize", "estimator", "--estimator")):
+        def fail() -> int:
+            raise InputError(source, field, "a number > 0", "0")
+
+        assert cli_errors(PROG, flags=FLAGS)(fail)() == 2
+        err = capsys.readouterr().err
+        assert err == f"localize-emitter: error: {flag}: expected a number > 0, found 0\n"
 
 
 @pytest.mark.parametrize("name", ["omni", "directional"])
@@ -341,6 +361,7 @@ def test_cli_bad_arguments_exit_2(setup, capsys, tmp_path, argv, names):
     assert list(tmp_path.iterdir()) == []
 
 
+@pytest.mark.slow
 def test_subprocess_module_run(setup, far_log, tmp_path):
     _, plan_path, log_path, em = setup["omni"]
     r = subprocess.run([sys.executable, "-m", "localize.cli", str(log_path), str(far_log),

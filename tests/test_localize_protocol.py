@@ -1,7 +1,7 @@
 """A small, fast version of benchmarks/bench_localize.py: robust against paper estimator.
 
 Two of the protocol plans (mixed tri,tri,sq,hex; omni and directional), 40 seeded trials each
-drawn as PROTOCOL.md says, one lap, σ = 0.5 dB.  Checks the issue's ratios: the robust
+drawn as docs/protocol.md says, one lap, σ = 0.5 dB.  Checks the ratios asked of it: the robust
 estimator's mean error at most 1/3 (omni) or 1/2 (directional) of the paper's, with a
 success rate no more than 2 points lower.
 """
@@ -14,9 +14,7 @@ import numpy as np
 import pytest
 
 from geometry.planfile import load_plan
-from localize.logs import RssLog
-from localize.pipeline import localize
-from localize.solve import RobustSolver
+from localize import RobustSolver, RssLog, localize
 from studies.simulate import SimOptions, simulate_log
 from studies.trials import draw_protocol_emitters
 
@@ -25,6 +23,7 @@ ROOT = Path(__file__).resolve().parents[1]
 TRIALS = 40
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("mode, ratio", [("omni", 1 / 3), ("directional", 1 / 2)])
 def test_robust_beats_paper_on_protocol_trials(mode, ratio):
     plan = load_plan(ROOT / "benchmarks" / "plans" / f"{mode}_tri_tri_sq_hex.yaml")

@@ -13,7 +13,7 @@ from geometry import Patrol, Sensing, map_from_polygons
 from geometry.commandline import cli_errors
 from geometry.errors import InputError
 from geometry.planfile import PlanFile
-from localize.logs import LOG_COLUMNS, RssLog, read_log
+from localize import LOG_COLUMNS, RssLog, read_log
 from studies.simulate import LOG_COLUMNS as SIM_COLUMNS
 from studies.simulate import Emitter, SimOptions, simulate_log, write_log
 

@@ -11,8 +11,8 @@ import pytest
 
 from geometry import Patrol, Sensing, map_from_polygons
 from geometry.planfile import PlanFile
-from localize.logs import RssLog, read_log
-from localize.segments import EDGE, TURN, Run, segment_log
+from localize import Run, RssLog, read_log, segment_log
+from localize.segments import EDGE, TURN
 from studies.simulate import Emitter, SimOptions, simulate_log, write_log
 
 END_TOL = 0.15  # m, fitted edge ends and turn apexes against the true vertices

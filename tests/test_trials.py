@@ -8,7 +8,7 @@ import shapely
 
 from geometry.maps import PAPER_MAP
 from geometry import load_map
-from localize.solve import Estimate
+from localize import Estimate
 from studies.trials import CHI2_2_95, draw_protocol_emitters, ellipse_holds
 
 
