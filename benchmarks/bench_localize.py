@@ -27,7 +27,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from geometry.planfile import load_plan  # noqa: E402
-from localize.solve import RobustSolver  # noqa: E402
+from localize import RobustSolver  # noqa: E402
 from studies.simulate import SimOptions  # noqa: E402
 from studies.trials import draw_protocol_emitters as draw_emitters  # noqa: E402
 from studies.trials import run_trial  # noqa: E402

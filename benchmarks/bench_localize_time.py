@@ -23,9 +23,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from bench_geometry import machine  # noqa: E402
 from geometry.planfile import load_plan  # noqa: E402
-from localize.logs import RssLog  # noqa: E402
-from localize.pipeline import localize  # noqa: E402
-from localize.solve import RobustSolver  # noqa: E402
+from localize import RobustSolver, RssLog, localize  # noqa: E402
 from studies.simulate import SimOptions, simulate_log  # noqa: E402
 from studies.trials import draw_protocol_emitters as draw_emitters  # noqa: E402
 

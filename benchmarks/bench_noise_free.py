@@ -22,9 +22,7 @@ import shapely
 
 from geometry import Patrol, Sensing, coverage, map_from_polygons
 from geometry.planfile import load_plan
-from localize.logs import RssLog
-from localize.pipeline import localize
-from localize.solve import line_rows, paper_estimate
+from localize import RssLog, line_rows, localize, paper_estimate
 from objectives import metrics
 from planner.plan import Plan, write_plan
 from studies.simulate import Emitter, SimOptions, simulate_log

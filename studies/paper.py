@@ -51,7 +51,7 @@ from geometry.errors import InputError, describe
 from geometry.maps import PAPER_MAP, Map
 from geometry.planfile import PlanFile, load_plan
 from geometry.sensing import SHAPE_SIDES
-from localize.solve import RobustSolver
+from localize import RobustSolver
 from planner.design import DEFAULT_WEIGHTS as PLAN_ROUTES_WEIGHTS
 
 from .execute import TaskProgress, run_tasks

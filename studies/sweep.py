@@ -52,7 +52,7 @@ from geometry import Map, Sensing
 from geometry.atomic import atomic_write_text
 from geometry.errors import InputError, describe
 from geometry.planfile import PlanFile
-from localize.solve import RobustSolver
+from localize import RobustSolver
 from planner.design import DEFAULT_WEIGHTS, DesignOptions, design
 from planner.plan import dump_plan, package_version
 

@@ -16,9 +16,7 @@ import shapely
 
 from geometry import Map
 from geometry.planfile import PlanFile
-from localize.logs import RssLog
-from localize.pipeline import ESTIMATORS, localize
-from localize.solve import Estimate, RobustSolver
+from localize import ESTIMATORS, Estimate, RobustSolver, RssLog, localize
 
 from .simulate import Emitter, SimOptions, simulate_log
 
