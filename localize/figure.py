@@ -1,5 +1,9 @@
 """A picture of one localization for people: the map, the routes, the bearing lines, the
-estimate and its 95 % error ellipse (:func:`draw_located`)."""
+estimate and its 95 % error ellipse (:func:`draw_located`).
+
+This module imports matplotlib; ``localize`` loads it only when :func:`draw_located` is
+first asked for.
+"""
 
 from __future__ import annotations
 
@@ -11,6 +15,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.patches import Ellipse
 
 from geometry.atomic import atomic_write_bytes
 from geometry.drawing import fill_geometry
@@ -22,8 +30,6 @@ from .logs import RssLog
 from .pipeline import Located
 
 if TYPE_CHECKING:  # annotations only
-    from matplotlib.axes import Axes
-
     from geometry import Map
 
 __all__ = ["draw_located"]
@@ -83,8 +89,6 @@ def _draw_lines(ax: Axes, lines: Sequence[BearingLine], half: float) -> None:
 
 def _draw_estimate(ax: Axes, est: Estimate) -> None:
     """The estimate and its 95 % error ellipse."""
-    from matplotlib.patches import Ellipse  # noqa: PLC0415 - matplotlib only when drawing
-
     if est.x is None:
         return
     ax.plot(est.x, est.y, "x", ms=10, mew=2, color=ESTIMATE_COLOUR, label="estimate")
@@ -121,9 +125,6 @@ def draw_located(path: str | os.PathLike[str], located: Located, log: RssLog, *,
     Path
         The PNG written.
     """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: PLC0415 - matplotlib only when drawing
-    from matplotlib.figure import Figure  # noqa: PLC0415 - matplotlib only when drawing
-
     fig = Figure(figsize=(7.0, 6.0))
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(1, 1, 1)
