@@ -175,7 +175,18 @@ def _tagged(lines: list[str], lineno: int) -> bool:
     return False
 
 
+def _docstring_lines(node: ast.FunctionDef | ast.AsyncFunctionDef) -> int:
+    """Lines of the function's docstring: its Notes and Examples are not code."""
+    first = node.body[0]
+    if (isinstance(first, ast.Expr) and isinstance(first.value, ast.Constant)
+            and isinstance(first.value.value, str)):
+        return first.end_lineno - first.lineno + 1
+    return 0
+
+
 def test_modules_and_functions_stay_small():
+    """No module over MAX_MODULE_LINES, no function over MAX_FUNCTION_LINES of code (its
+    docstring aside), unless a ``one piece:`` comment says why."""
     bad = []
     for _module, path in MODULES.items():
         text = path.read_text(encoding="utf-8")
@@ -185,7 +196,7 @@ def test_modules_and_functions_stay_small():
             bad.append(f"{rel}: {len(lines)} lines")
         for node in ast.walk(ast.parse(text)):
             if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
-                length = node.end_lineno - node.lineno + 1
+                length = node.end_lineno - node.lineno + 1 - _docstring_lines(node)
                 if length > MAX_FUNCTION_LINES and not _tagged(lines, node.lineno):
                     bad.append(f"{rel}:{node.lineno}: {node.name} is {length} lines")
     assert not bad, "\n".join(bad)

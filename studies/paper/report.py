@@ -77,15 +77,13 @@ def _command(study: PaperStudy) -> str:
 
 def _title(study: PaperStudy) -> list[str]:
     """The title, and the command and version that wrote the report."""
-    # report.md is a generated output kept byte for byte: its wording stays as written,
-    # including the protocol's old file name.
     cmd = _command(study)
     L: list[str] = []
     L += ["# Paper reproduction: Morris, Pelham and Hunt, *Spatially Intelligent Patrol "
           "Routes for Concealed Emitter Localization by Robot Swarms*", "",
-          f"Written by `{cmd}` (emitter-patrol {package_version()}, PROTOCOL.md revision "
-          f"{study.header()['protocol']}). Every number below comes from "
-          f"[`{RESULTS_NAME}`]({RESULTS_NAME}) and the plans in `plans/`; the verdicts are "
+          f"Written by `{cmd}` (emitter-patrol {package_version()}, protocol "
+          f"revision {study.header()['protocol']}, docs/protocol.md). Every number below "
+          f"comes from [`{RESULTS_NAME}`]({RESULTS_NAME}) and the plans in `plans/`; the verdicts are "
           "computed from them by the rules stated with them.", ""]
     return L
 
@@ -325,7 +323,7 @@ def _differences(study: PaperStudy, found: Sequence[Finding],
           f"{100 * math.sqrt(0.8 * 0.2 / (4 * n)):.1f} points, and one scenario's "
           f"(n = {n}) about {100 * math.sqrt(0.8 * 0.2 / n):.1f} points; small differences "
           "from the paper's numbers are within chance.",
-          "- **Sampling and sensitivity**: PROTOCOL.md fixes a reading every 0.1 m along "
+          "- **Sampling and sensitivity**: the protocol fixes a reading every 0.1 m along "
           "edges and every 5° while turning, and drops readings below −30 dBm; the paper uses "
           "−30 dBm for its sensing range but does not state how often its robots read.",
           "- **Noise model**: zero-mean Gaussian noise of 0.5 dB standard deviation per "
