@@ -121,7 +121,7 @@ def parse_int(flag: str, text: str, *, minimum: int | None = None,
     return value
 
 
-def _as_flag(exc: InputError, flags: Mapping[str, str]) -> str:
+def _as_flag(exc: InputError, flags: Mapping[str, str], prog: str) -> str:
     """The message of ``exc`` with a library keyword replaced by the command's flag.
 
     ``flags`` maps ``"Source.field"`` or a bare ``"field"`` to a flag such as
@@ -129,9 +129,12 @@ def _as_flag(exc: InputError, flags: Mapping[str, str]) -> str:
     """
     key = f"{exc.source}.{exc.field}"
     flag = flags.get(key) or flags.get(exc.field) if exc.field else None
-    if not flag:
-        return str(exc)
-    return f"{flag}: expected {exc.expected}, found {exc.found}"
+    if flag:
+        return f"{flag}: expected {exc.expected}, found {exc.found}"
+    if exc.field and exc.source == prog:
+        # the parser's own errors: the line already starts with the command's name
+        return f"{exc.field}: expected {exc.expected}, found {exc.found}"
+    return str(exc)
 
 
 def ignore_interrupts() -> None:
@@ -162,7 +165,7 @@ def cli_errors(prog: str, flags: Mapping[str, str] | None = None
             try:
                 status = main(*args, **kwargs)
             except InputError as exc:
-                print(f"{prog}: error: {_as_flag(exc, table)}", file=sys.stderr)
+                print(f"{prog}: error: {_as_flag(exc, table, prog)}", file=sys.stderr)
                 return 2
             except KeyboardInterrupt:
                 print(f"{prog}: interrupted", file=sys.stderr)

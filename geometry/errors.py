@@ -28,10 +28,12 @@ class InputError(ValueError):
     Parameters
     ----------
     source
-        The file path or argument name (``"--shapes"``) the problem is in.
+        Where the problem is: a file path, or the class or function whose keyword
+        is wrong (``"DesignOptions"``); a command maps keywords to its flags
+        (:func:`geometry.commandline.cli_errors`).
     field
-        The field inside it (``"boundary[3]"``), or ``""`` when the whole
-        source is at fault.
+        The field or keyword inside it (``"boundary[3]"``, ``"refine"``), or
+        ``""`` when the whole source is at fault.
     expected
         What was expected, in words.
     found

@@ -49,9 +49,8 @@ __all__ = ["FLAGS", "LOCATED", "PROG", "build_parser", "main"]
 PROG = "run-study"
 
 #: Library keywords (``"Class.keyword"`` or ``"function.keyword"``) and the flags that give
-#: them.  The parser's own errors name ``run-study``'s ``arguments``: they keep that word.
+#: them.
 FLAGS = {
-    "run-study.arguments": "arguments",
     # simulate
     "Emitter.x": "--emitter", "Emitter.y": "--emitter", "Emitter.pt_dbm": "--pt",
     "Emitter.freq_hz": "--freq",
