@@ -14,21 +14,29 @@ from __future__ import annotations
 
 import argparse
 import functools
+import importlib.metadata
 import signal
 import sys
+from pathlib import Path
 from collections.abc import Callable, Mapping
 from typing import Any, NoReturn
 
 from .errors import InputError, describe, real_number
 
 __all__ = [
+    "COMMANDS_GROUP",
     "cli_errors",
     "ignore_interrupts",
+    "launch",
     "make_parser",
     "parse_int",
     "parse_number",
     "parse_numbers",
 ]
+
+
+#: The entry-point group naming each command's ``main`` (``pyproject.toml``).
+COMMANDS_GROUP = "emitter_patrol.commands"
 
 
 class _OneLineParser(argparse.ArgumentParser):
@@ -175,3 +183,27 @@ def cli_errors(prog: str, flags: Mapping[str, str] | None = None
         return wrapper
 
     return decorate
+
+
+def launch() -> int:
+    """Start the command this process was started as (its console-script name).
+
+    The commands' modules take seconds to import (numpy, scipy, shapely, cvxpy).  A Ctrl-C
+    in that time would end in Python's traceback; loading the command here, inside the
+    same handling as :func:`cli_errors`, makes it one line and exit status 130 at any
+    moment after this small module is loaded.  The command's ``main`` is found by name in
+    the :data:`COMMANDS_GROUP` entry points, so this base module names no other package.
+    """
+    prog = Path(sys.argv[0]).name.removesuffix(".exe")
+    try:
+        found = importlib.metadata.entry_points(group=COMMANDS_GROUP, name=prog)
+        if not found:
+            known = sorted(importlib.metadata.entry_points(group=COMMANDS_GROUP).names)
+            print(f"{prog}: error: expected one of the commands {', '.join(known)}, found "
+                  f"{prog!r}", file=sys.stderr)
+            return 2
+        main = next(iter(found)).load()
+        return int(main())
+    except KeyboardInterrupt:
+        print(f"{prog}: interrupted", file=sys.stderr)
+        return 130

@@ -1,4 +1,4 @@
-"""The command-line contract for bad input: one stderr line, exit status 2, no traceback."""
+"""The toolkit's exception types and the real-number check; a bad map through a command."""
 
 from __future__ import annotations
 
@@ -8,7 +8,6 @@ import sys
 import numpy as np
 import pytest
 
-from geometry.commandline import cli_errors, parse_number
 from geometry.errors import InputError, MapError, real_number
 
 SCRIPT = """
@@ -44,17 +43,6 @@ def test_bad_map_exits_2_with_one_line(tmp_path, content, field):
     assert str(path) in lines[0] and field in lines[0] and "expected" in lines[0]
 
 
-def test_wrapper_passes_status_and_leaves_bugs_alone():
-    assert cli_errors("cmd")(lambda: None)() == 0
-    assert cli_errors("cmd")(lambda: 3)() == 3
-
-    def bug():
-        raise RuntimeError("a bug, not bad input")
-
-    with pytest.raises(RuntimeError):
-        cli_errors("cmd")(bug)()
-
-
 def test_error_message_names_source_field_expected_found():
     err = MapError("m.yaml", "boundary[3]", "a finite number", "nan")
     assert isinstance(err, InputError) and isinstance(err, ValueError)
@@ -71,26 +59,3 @@ def test_real_number_accepts_real_numbers_within_bounds_only():
         with pytest.raises(InputError) as info:
             real_number("options", "knob", bad, **kw)
         assert info.value.field == "knob" and "\n" not in str(info.value)
-    assert parse_number("--x", "2.5", low=0.0) == 2.5
-    with pytest.raises(InputError, match="--x.*'loud'"):
-        parse_number("--x", "loud")
-
-
-def test_library_keywords_become_the_commands_flags(capsys):
-    def main():
-        raise InputError("DesignOptions", "refine", "one of casadi, none", "'x'")
-
-    assert cli_errors("plan-routes", {"DesignOptions.refine": "--refine"})(main)() == 2
-    err = capsys.readouterr().err
-    assert err == "plan-routes: error: --refine: expected one of casadi, none, found 'x'\n"
-    # an unmapped keyword is printed as the library said it
-    assert cli_errors("plan-routes", {"other": "--other"})(main)() == 2
-    assert capsys.readouterr().err.startswith("plan-routes: error: DesignOptions: refine: ")
-
-
-def test_interrupt_is_one_line_and_130(capsys):
-    def main():
-        raise KeyboardInterrupt
-
-    assert cli_errors("run-study")(main)() == 130
-    assert capsys.readouterr().err == "run-study: interrupted\n"
