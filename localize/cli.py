@@ -10,7 +10,7 @@ Every argument, the map, the plan and every log are read and validated before an
 so bad input ends as one stderr line (``localize-emitter: error: ...``, naming the file,
 row and column for a log), exit status 2, and nothing written.  A valid log that yields
 fewer than two lines is not an error: its result is ``success: false`` with the reason,
-exit status 0.
+exit status 0.  A log with a header and no readings is bad input (exit status 2).
 
 Output, in input order: one readable line per log, or with ``--json`` one JSON object per
 log per line (the estimate fields of ``docs/contracts.md`` plus ``cep50_m``, ``reason``
@@ -36,7 +36,7 @@ from geometry.commandline import cli_errors, make_parser, parse_number
 from geometry.errors import describe
 from geometry.planfile import load_plan
 
-from .logs import read_log
+from .logs import RssLog, read_log
 from .pipeline import ESTIMATORS, Located, localize
 from .robust_solver import RobustSolver
 
@@ -126,13 +126,25 @@ def _json_line(name: str, located: Located, estimator: str) -> str:
     return json.dumps(obj, allow_nan=False)
 
 
+def _read_readings(path: str) -> RssLog:
+    """A log to localize: valid, and holding at least one reading row.
+
+    A header alone is bad input for the command (nothing to localize from), although
+    :func:`~localize.read_log` reads it as a valid, empty log."""
+    log = read_log(path)
+    if len(log) == 0:
+        raise InputError(path, "", "at least one reading row after the header",
+                         "no readings (a header only)")
+    return log
+
+
 def _main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``localize-emitter``."""
     a = parse_args(argv)
     plan = load_plan(a.plan) if a.plan is not None else None
     world = load_map(a.map) if a.map is not None else (plan.world if plan is not None else None)
     # Validate every log before any output: a bad one means nothing written.
-    logs = [read_log(path) for path in a.logs]
+    logs = [_read_readings(path) for path in a.logs]
     solver = RobustSolver() if a.estimator == "robust" else None
     out = sys.stdout
     last: Located | None = None

@@ -335,6 +335,15 @@ def test_cli_bad_log_exit_2(setup, capsys, tmp_path, kind):
     assert status == 2 and out == "" and not png.exists()
 
 
+def test_cli_header_only_log_is_bad_input(setup, capsys, tmp_path):
+    path = tmp_path / "header-only.csv"
+    path.write_text("robot,t,x,y,yaw,antenna,offset,rss_dbm\n", encoding="utf-8")
+    status, out, err = _run(capsys, [str(setup["omni"][2]), str(path), "--json"])
+    assert status == 2 and out == ""
+    assert err == (f"localize-emitter: error: {path}: expected at least one reading row after "
+                   "the header, found no readings (a header only)\n")
+
+
 @pytest.mark.parametrize("argv, names", [
     (["{log}", "--estimator", "magic"], "--estimator"),
     (["{log}", "{log}", "--plot", "{tmp}/x.png"], "--plot"),
