@@ -86,7 +86,7 @@ def _script(name: str) -> Path:
 @pytest.mark.skipif(not _script("plan-routes").exists(), reason="console scripts not installed")
 def test_ctrl_c_while_a_command_loads_is_one_line_and_130(tmp_path):
     """SIGINT to the whole process group, as a terminal sends it, 1.5 s after the start:
-    plan-routes is then still importing numpy, scipy, shapely and the toolkit (about 3 s on
+    plan-routes is then still importing numpy, scipy, shapely and the toolkit (about 4 s on
     an idle 2-core machine), which is where Python's own traceback used to come out.
     tests/test_plan_routes.py interrupts it later, while its workers start and search."""
     proc = subprocess.Popen([str(_script("plan-routes")), "--workers", "2", "--out",
