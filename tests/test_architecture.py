@@ -6,6 +6,7 @@ These tests read the sources as text (``ast``); they import nothing of the toolk
 from __future__ import annotations
 
 import ast
+import os
 import re
 from collections.abc import Iterator
 from pathlib import Path
@@ -203,12 +204,15 @@ def test_modules_and_functions_stay_small():
 
 
 def _text_files() -> Iterator[Path]:
-    skip = {".git", ".venv", ".venv-ci", "__pycache__", ".hypothesis", ".pytest_cache"}
-    for path in ROOT.rglob("*"):
-        if any(part in skip or part.endswith(".egg-info") for part in path.parts):
-            continue
-        if path.is_file() and path.suffix in {".py", ".md", ".toml", ".yaml", ".yml", ".txt", ""}:
-            yield path
+    skip = {".git", ".venv", ".venv-ci", "__pycache__", ".hypothesis", ".pytest_cache",
+            "build", "dist"}
+    for folder, dirs, files in os.walk(ROOT):
+        # pruned in place, so virtual environments inside the clone are never walked
+        dirs[:] = [d for d in dirs if d not in skip and not d.endswith(".egg-info")]
+        for name in files:
+            path = Path(folder) / name
+            if path.suffix in {".py", ".md", ".toml", ".yaml", ".yml", ".txt", ""}:
+                yield path
 
 
 @pytest.mark.parametrize("pattern", [r"\.\./shared", r"\bDESIGN\.md\b", r"\bPROTOCOL\.md\b"])
