@@ -447,7 +447,7 @@ def _parse(source: str, text: str) -> RssLog:
         columns = [() for _ in range(width)]
 
     def strip(c: str) -> list[str]:
-        return [v.strip() for v in columns[index[c]]]
+        return list(map(str.strip, columns[index[c]]))
 
     text_cols = {c: strip(c) for c in _TEXT_COLUMNS}
     nums: dict[str, np.ndarray] = {}

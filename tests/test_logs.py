@@ -283,19 +283,11 @@ def _big_log(n: int) -> str:
     return HEADER + "\n" + body + "\n"
 
 
-def test_100k_rows_read_fast(tmp_path) -> None:
+def test_100k_rows_read_whole_and_a_bad_last_row_located(tmp_path) -> None:
+    """The reader's speed on 100k rows is measured in benchmarks/bench_read_log.py."""
     text = _big_log(100_000)
-    path = write(tmp_path, text)
-    t0 = time.perf_counter()
-    log = read_log(path)
-    elapsed = time.perf_counter() - t0
+    log = read_log(write(tmp_path, text))
     assert len(log) == 100_000 and log.robots() == ("r0", "r1")
-    assert elapsed < 1.0, f"read 100k rows in {elapsed:.2f} s"
-    # A bad value in the last row is located as fast.
     broken = write(tmp_path, text.rstrip("\n").rsplit("\n", 1)[0] + "\nr1,1e9,0,0,0,a0,0,x\n",
                    "broken.csv")
-    t0 = time.perf_counter()
-    err = bad(broken)
-    elapsed = time.perf_counter() - t0
-    assert err.field == "row 100001, column rss_dbm"
-    assert elapsed < 1.0, f"located the bad row of 100k in {elapsed:.2f} s"
+    assert bad(broken).field == "row 100001, column rss_dbm"
