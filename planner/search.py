@@ -122,6 +122,26 @@ def _eval_chunk(x: np.ndarray) -> np.ndarray:
     return np.asarray(_WORKER_EVAL(x), dtype=float)
 
 
+class _SigintGuard:
+    """SIGINT ignored (for the processes started meanwhile) and blocked (so that the parent
+    keeps a Ctrl-C pending) until :meth:`release`; a no-op off the main thread."""
+
+    def __init__(self) -> None:
+        self.active = threading.current_thread() is threading.main_thread()
+        self.mask = self.active and hasattr(signal, "pthread_sigmask")
+        if self.mask:
+            signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        self.previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if self.active else None
+
+    def release(self) -> None:
+        if not self.active:
+            return
+        self.active = False
+        signal.signal(signal.SIGINT, signal.SIG_DFL if self.previous is None else self.previous)
+        if self.mask:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+
+
 class _Parallel:
     """A vectorised objective that spreads each generation over a process pool."""
 
@@ -131,15 +151,24 @@ class _Parallel:
         # Ctrl-C reaches the whole process group; the parent alone answers it.  A spawned
         # worker imports the toolkit before its initializer runs, so it must ignore SIGINT
         # from its first instruction: an ignored signal stays ignored across exec, and
-        # Python then installs no KeyboardInterrupt handler of its own.  (The initializer
-        # ignores it again, for start methods that do not exec.)
-        main_thread = threading.current_thread() is threading.main_thread()
-        previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main_thread else None
+        # Python then installs no KeyboardInterrupt handler of its own (the initializer
+        # ignores it again, for start methods that do not exec).  Starting a worker can wait
+        # seconds for the previous one to import, so SIGINT is also blocked meanwhile: on
+        # Linux a blocked signal stays pending even while ignored, and a Ctrl-C in that time
+        # is answered as soon as the pool is up instead of being lost.
+        guard = _SigintGuard()
+        pool = None
         try:
-            self.pool = ctx.Pool(workers, initializer=_init_worker, initargs=(objective,))
+            pool = ctx.Pool(workers, initializer=_init_worker, initargs=(objective,))
+            guard.release()  # a pending Ctrl-C raises KeyboardInterrupt here
+        except BaseException:
+            if pool is not None:
+                pool.terminate()
+                pool.join()
+            raise
         finally:
-            if main_thread:
-                signal.signal(signal.SIGINT, signal.SIG_DFL if previous is None else previous)
+            guard.release()
+        self.pool = pool
         self.workers = workers
 
     def __call__(self, x: np.ndarray) -> np.ndarray:
