@@ -17,6 +17,7 @@ import functools
 import importlib.metadata
 import signal
 import sys
+import threading
 from pathlib import Path
 from collections.abc import Callable, Mapping
 from typing import Any, NoReturn
@@ -25,6 +26,7 @@ from .errors import InputError, describe, real_number
 
 __all__ = [
     "COMMANDS_GROUP",
+    "SigintDeferred",
     "cli_errors",
     "ignore_interrupts",
     "launch",
@@ -153,6 +155,36 @@ def ignore_interrupts() -> None:
     worker with a traceback of its own.
     """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+class SigintDeferred:
+    """Hold Ctrl-C back while worker processes start, from construction to :meth:`release`.
+
+    SIGINT is ignored, so that processes spawned meanwhile start ignoring it (an ignored
+    signal stays ignored across exec, and Python then installs no KeyboardInterrupt
+    handler of its own), and blocked, so that the parent keeps a Ctrl-C pending (on Linux a
+    blocked signal stays pending even while ignored): :meth:`release` restores the handler
+    and the pending Ctrl-C raises KeyboardInterrupt there.  A no-op off the main thread.
+    The Ctrl-C can still be lost where ``pthread_sigmask`` is missing, or where another
+    thread of the process does not block SIGINT (a BLAS thread pool started before): the
+    kernel may hand the signal to that thread, which then ignores it.
+    """
+
+    def __init__(self) -> None:
+        self.active = threading.current_thread() is threading.main_thread()
+        self.mask = self.active and hasattr(signal, "pthread_sigmask")
+        if self.mask:
+            signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        self.previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if self.active else None
+
+    def release(self) -> None:
+        """Restore SIGINT (idempotent); a Ctrl-C held back meanwhile raises here."""
+        if not self.active:
+            return
+        self.active = False
+        signal.signal(signal.SIGINT, signal.SIG_DFL if self.previous is None else self.previous)
+        if self.mask:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
 
 
 def cli_errors(prog: str, flags: Mapping[str, str] | None = None

@@ -10,8 +10,6 @@ from __future__ import annotations
 
 import math
 import multiprocessing
-import signal
-import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -21,7 +19,7 @@ from scipy.optimize import OptimizeResult, differential_evolution
 from scipy.stats import qmc
 
 from geometry import InputError, Patrol
-from geometry.commandline import ignore_interrupts
+from geometry.commandline import SigintDeferred, ignore_interrupts
 from geometry.errors import describe
 from objectives import FastEvaluator, PatrolObjective
 from objectives.metrics import routes_inside
@@ -122,26 +120,6 @@ def _eval_chunk(x: np.ndarray) -> np.ndarray:
     return np.asarray(_WORKER_EVAL(x), dtype=float)
 
 
-class _SigintGuard:
-    """SIGINT ignored (for the processes started meanwhile) and blocked (so that the parent
-    keeps a Ctrl-C pending) until :meth:`release`; a no-op off the main thread."""
-
-    def __init__(self) -> None:
-        self.active = threading.current_thread() is threading.main_thread()
-        self.mask = self.active and hasattr(signal, "pthread_sigmask")
-        if self.mask:
-            signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
-        self.previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if self.active else None
-
-    def release(self) -> None:
-        if not self.active:
-            return
-        self.active = False
-        signal.signal(signal.SIGINT, signal.SIG_DFL if self.previous is None else self.previous)
-        if self.mask:
-            signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
-
-
 class _Parallel:
     """A vectorised objective that spreads each generation over a process pool."""
 
@@ -150,13 +128,9 @@ class _Parallel:
                                           else None)
         # Ctrl-C reaches the whole process group; the parent alone answers it.  A spawned
         # worker imports the toolkit before its initializer runs, so it must ignore SIGINT
-        # from its first instruction: an ignored signal stays ignored across exec, and
-        # Python then installs no KeyboardInterrupt handler of its own (the initializer
-        # ignores it again, for start methods that do not exec).  Starting a worker can wait
-        # seconds for the previous one to import, so SIGINT is also blocked meanwhile: on
-        # Linux a blocked signal stays pending even while ignored, and a Ctrl-C in that time
-        # is answered as soon as the pool is up instead of being lost.
-        guard = _SigintGuard()
+        # from its first instruction (the initializer ignores it again, for start methods
+        # that do not exec); a Ctrl-C while the pool starts is answered once it is up.
+        guard = SigintDeferred()
         pool = None
         try:
             pool = ctx.Pool(workers, initializer=_init_worker, initargs=(objective,))

@@ -11,7 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from geometry.commandline import cli_errors, make_parser, parse_int, parse_number, parse_numbers
+from geometry.commandline import (SigintDeferred, cli_errors, make_parser, parse_int,
+                                  parse_number, parse_numbers)
 from geometry.errors import InputError
 
 
@@ -109,3 +110,28 @@ def test_launch_refuses_a_name_that_is_no_command(tmp_path):
     assert proc.returncode == 2
     assert proc.stderr.startswith("no-such-command: error: expected one of the commands ")
     assert "plan-routes" in proc.stderr
+
+
+HELD_BACK = """
+import os, signal, time
+from geometry.commandline import SigintDeferred
+guard = SigintDeferred()
+os.kill(os.getpid(), signal.SIGINT)  # held back: pending, not raised
+time.sleep(0.05)
+try:
+    guard.release()
+except KeyboardInterrupt:
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    guard.release()  # a second release does nothing
+    print("raised at release")
+"""
+
+
+def test_a_ctrl_c_held_back_raises_at_release():
+    # In a process of one thread: a thread that does not block SIGINT (OpenBLAS's, say)
+    # would take the signal while it is ignored, and it would be lost (see SigintDeferred).
+    env = {**os.environ, "OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1"}
+    proc = subprocess.run([sys.executable, "-c", HELD_BACK], capture_output=True, text=True,
+                          timeout=60, env=env)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout == "raised at release\n"
