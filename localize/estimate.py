@@ -6,6 +6,8 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import shapely
+import shapely.geometry
 from shapely.geometry import Point
 
 if TYPE_CHECKING:  # annotations only
@@ -13,7 +15,7 @@ if TYPE_CHECKING:  # annotations only
 
     from geometry import Map
 
-__all__ = ["Estimate", "inside", "verdict"]
+__all__ = ["Estimate", "geojson_geometry", "inside", "verdict"]
 
 _INSIDE_TOL_M = 1e-6
 
@@ -40,6 +42,15 @@ class Estimate:
         Circular error probable (50 %), metres, or None.
     reason
         ``"ok"`` or why the estimate is not a success.
+    region
+        The 95 % credible region of the emitter position (:mod:`localize.posterior`), a
+        Polygon or MultiPolygon in map-frame metres, or None when none was computed.
+    region_area_m2
+        Area of ``region``, m², or None.
+    posterior
+        ``{"x", "y", "radius95_m"}``: the maximum-a-posteriori point and the radius about
+        it that holds 95 % of the posterior, when the region is compact; else None.  It is
+        the best place to look, not the paper's success.
     """
 
     success: bool
@@ -50,10 +61,14 @@ class Estimate:
     ellipse95: dict[str, float] | None = None
     cep50_m: float | None = None
     reason: str = ""
+    region: BaseGeometry | None = None
+    region_area_m2: float | None = None
+    posterior: dict[str, float] | None = None
 
     def to_json_dict(self, log_name: str) -> dict[str, Any]:
-        """The estimate object of ``docs/contracts.md``, plus ``cep50_m`` and ``reason``;
-        plain Python values, ready for ``json.dumps``."""
+        """The estimate object of ``docs/contracts.md``, plus ``cep50_m``, ``reason``,
+        ``region`` (a GeoJSON geometry object or null), ``region_area_m2`` and
+        ``posterior``; plain Python values, ready for ``json.dumps``."""
         cov = None if self.covariance is None else [[float(v) for v in row]
                                                     for row in np.asarray(self.covariance)]
         return {
@@ -66,7 +81,18 @@ class Estimate:
             "error_ellipse_95": None if self.ellipse95 is None else dict(self.ellipse95),
             "cep50_m": None if self.cep50_m is None else float(self.cep50_m),
             "reason": str(self.reason),
+            "region": None if self.region is None else geojson_geometry(self.region),
+            "region_area_m2": (None if self.region_area_m2 is None
+                               else float(self.region_area_m2)),
+            "posterior": (None if self.posterior is None
+                          else {k: float(v) for k, v in self.posterior.items()}),
         }
+
+
+def geojson_geometry(geom: BaseGeometry, digits: int = 3) -> dict[str, Any]:
+    """A shapely geometry as a GeoJSON geometry object (map-frame metres), its coordinates
+    rounded to ``digits`` decimals (1 mm by default) so the JSON stays short."""
+    return shapely.geometry.mapping(shapely.set_precision(geom, 10.0 ** -digits))
 
 
 def inside(world: Map | BaseGeometry | None, x: float, y: float) -> bool:

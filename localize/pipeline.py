@@ -3,8 +3,12 @@ of the chosen estimator and its solve."""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
+
+import numpy as np
 
 from geometry import InputError
 from geometry.errors import describe
@@ -17,6 +21,8 @@ from .logs import RssLog
 from .ols import paper_estimate
 from .options import PeakOptions
 from .peaks import paper_lines, robust_lines
+from .posterior import posterior
+from .readings_model import ModelOptions
 from .robust_solver import RobustSolver
 from .segments import Run, segment_log
 
@@ -25,7 +31,7 @@ if TYPE_CHECKING:  # annotations only
 
     from geometry import Map
 
-__all__ = ["ESTIMATORS", "Located", "localize", "infer_gain_dbi"]
+__all__ = ["ESTIMATORS", "Located", "localize", "infer_gain_dbi", "with_region"]
 
 #: Estimator names :func:`localize` accepts.
 ESTIMATORS = ("paper", "robust")
@@ -73,18 +79,24 @@ def _peak_options(noise_db: float, gain_dbi: float, shadowing_db: float,
         raise InputError("localize", exc.field, exc.expected, exc.found) from None
 
 
-def localize(log: RssLog, *, world: Map | BaseGeometry | None = None,
+def localize(logs: RssLog | Sequence[RssLog], *, world: Map | BaseGeometry | None = None,
              plan: PlanFile | None = None, estimator: str = "robust",
              solver: RobustSolver | None = None, gain_dbi: float | None = None,
              noise_db: float = 0.5, weak: bool | str = True, ranges: bool = True,
              shadowing_db: float = 0.0, shadowing_corr_m: float = 5.0,
-             level_drop_db: float = 10.0) -> Located:
-    """Estimate the emitter position from one validated log.
+             level_drop_db: float = 10.0, region: bool = True) -> Located:
+    """Estimate the emitter position from one validated log, or from several logs of the
+    same emitter (fused).
 
     Parameters
     ----------
-    log
-        A validated log (:func:`localize.read_log`, :meth:`localize.RssLog.from_columns`).
+    logs
+        A validated log (:func:`localize.read_log`, :meth:`localize.RssLog.from_columns`),
+        or a sequence of them: several patrols, placements, laps or robots' separate files
+        of one emitter.  Each log is segmented and its lines extracted on its own, so
+        robots of different logs are distinct even when their ids repeat; the lines of
+        all logs meet in one solve, and the posterior is the product of their
+        likelihoods (each log with its own level, sensitivity and dropouts).
     world
         The map (:class:`geometry.Map`) the estimate must lie in; defaults to the plan's
         map when a plan is given, else None (no map: success only needs two usable
@@ -114,7 +126,12 @@ def localize(log: RssLog, *, world: Map | BaseGeometry | None = None,
         0 dB, the default, assumes none.
     level_drop_db
         The robust fits' level check (:class:`localize.PeakOptions`); ``inf`` switches it
-        off.
+        off, and then the posterior also gives each robot its own unknown level (the
+        receivers are not taken to share a calibration).
+    region
+        Robust estimator: also compute the posterior over the map
+        (:func:`localize.posterior.posterior`) and attach its 95 % credible region,
+        area and maximum-a-posteriori point to the estimate.
 
     Returns
     -------
@@ -155,14 +172,48 @@ def localize(log: RssLog, *, world: Map | BaseGeometry | None = None,
         raise InputError("localize", "estimator", "paper or robust", describe(estimator))
     if world is None and plan is not None:
         world = plan.world
-    gain = infer_gain_dbi(log, plan) if gain_dbi is None else gain_dbi
+    gain = infer_gain_dbi(logs if isinstance(logs, RssLog) else logs[0], plan) \
+        if gain_dbi is None else gain_dbi
     # Built (and so checked) for either estimator; only the robust one uses it.
     options = _peak_options(noise_db, gain, shadowing_db, shadowing_corr_m, level_drop_db)
-    runs = segment_log(log, plan=plan)
+    many = not isinstance(logs, RssLog)
+    group = list(logs) if many else [logs]
+    runs_of = [segment_log(log, plan=plan) for log in group]
+    runs = [r for rs in runs_of for r in rs]
     if estimator == "paper":
-        lines = paper_lines(log, runs)
+        lines = _distinct([paper_lines(log, rs) for log, rs in zip(group, runs_of)], many)
         return Located(paper_estimate(lines, world), lines, runs)
-    lines = robust_lines(log, runs, options, weak=weak, ranges=ranges)
+    lines = _distinct([robust_lines(log, rs, options, weak=weak, ranges=ranges)
+                       for log, rs in zip(group, runs_of)], many)
     if solver is None:
         solver = RobustSolver()
-    return Located(solver.solve(lines, world), lines, runs)
+    estimate = solver.solve(lines, world)
+    if region:
+        estimate = with_region(estimate, group, world, _model_options(options))
+    return Located(estimate, lines, runs)
+
+
+def _distinct(per_log: list[list[BearingLine]], many: bool) -> list[BearingLine]:
+    """The lines of all logs; with several logs each robot id gets its log's index, so
+    robots of different logs stay distinct."""
+    if not many:
+        return per_log[0]
+    return [replace(ln, robot=f"{k}/{ln.robot}") for k, lines in enumerate(per_log)
+            for ln in lines]
+
+
+def _model_options(options: PeakOptions) -> ModelOptions:
+    """The posterior's reading model from the robust fits' options."""
+    return ModelOptions(noise_db=options.noise_db, shadowing_db=options.shadowing_db,
+                        shadowing_corr_m=options.shadowing_corr_m, gain_dbi=options.gain_dbi,
+                        shared_level=math.isfinite(options.level_drop_db))
+
+
+def with_region(estimate: Estimate, logs: Sequence[RssLog], world: Map | BaseGeometry | None,
+                options: ModelOptions) -> Estimate:
+    """``estimate`` with the posterior's credible region and point attached
+    (:func:`localize.posterior.posterior`, seeded at the estimate's point)."""
+    seeds = None if estimate.x is None else np.array([[estimate.x, estimate.y]])
+    post = posterior(logs, world, options=options, seeds=seeds)
+    return replace(estimate, region=post.region, region_area_m2=post.region_area_m2,
+                   posterior=post.summary())

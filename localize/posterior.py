@@ -1,0 +1,347 @@
+"""The posterior of the emitter position over the map from all the readings of a log (or
+of several, fused), and its summary: the 95 % credible region, the maximum-a-posteriori
+point and the radius about it that holds 95 %.
+
+Notes
+-----
+The prior is uniform over the map's free space (or, without a map, over the readings'
+bounding box grown by :data:`NO_MAP_MARGIN_M`).  The likelihood is that of
+:mod:`localize.readings_model`.  The posterior is evaluated on an adaptive grid: square
+cells over the map, each cell's mass its density at the centre times its area; the cells
+that hold the top 99.9 % of the mass, and their neighbours, are split in four until the
+95 % credible set holds at least ``min_cells`` cells (the set is then resolved), down to
+millimetre cells.  The region is the union of the cells of the credible set (the
+highest-density cells holding 95 % of the mass), clipped to the free space.
+
+The shadowing the model allows for is checked against the readings: when the residuals
+at the maximum-a-posteriori point are larger than the model's variance, the excess is
+taken as shadowing (correlated over ``shadowing_corr_m``) and the posterior is computed
+again with it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
+
+import numpy as np
+import shapely
+from scipy.spatial import cKDTree
+
+from .logs import RssLog
+from .readings_model import (ModelOptions, Readings, bin_readings, log_likelihood,
+                             shape_and_variance)
+
+if TYPE_CHECKING:  # annotations only
+    from shapely.geometry.base import BaseGeometry
+
+    from geometry import Map
+
+__all__ = ["NO_MAP_MARGIN_M", "Posterior", "posterior"]
+
+#: Without a map, the prior covers the readings' bounding box grown by this, metres.
+NO_MAP_MARGIN_M = 20.0
+_SPLIT_MASS = 0.99
+_MIN_CELL_M = 1e-3
+_EXCESS = 1.25
+_N_STARTS = 4  # local searches from the densest cells of the first grid
+_CLIMB_ROUNDS = 40
+_CLIMB_STOP_M = 5e-3
+_ANCHOR_CELL_M = 0.02  # residuals this much above the model's variance call for more shadowing
+
+
+@dataclass(frozen=True, eq=False)
+class Posterior:
+    """The posterior of one emitter's position, summarised.
+
+    Attributes
+    ----------
+    region
+        The credible region (Polygon or MultiPolygon, map frame).
+    region_area_m2
+        Its area, m².
+    x, y
+        The maximum-a-posteriori point (the centre of the densest cell).
+    radius95_m
+        Radius about ``(x, y)`` of the disc holding ``credible`` of the mass.
+    compact
+        Whether that disc covers at most :data:`COMPACT_SHARE` of the prior's area.
+    centers, sizes, mass
+        The final cells: (K, 2) centres, (K,) side lengths, (K,) normalised masses.
+    shadowing_db
+        The shadowing the final likelihood allowed for, dB.
+    heard
+        Whether any reading was received (without one the posterior is the prior).
+    """
+
+    region: BaseGeometry
+    region_area_m2: float
+    x: float
+    y: float
+    radius95_m: float
+    compact: bool
+    centers: np.ndarray
+    sizes: np.ndarray
+    mass: np.ndarray
+    shadowing_db: float
+    heard: bool
+
+    def summary(self) -> dict[str, float] | None:
+        """``{"x", "y", "radius95_m"}`` when compact, else None."""
+        if not self.compact:
+            return None
+        return {"x": self.x, "y": self.y, "radius95_m": self.radius95_m}
+
+    def holds(self, x: float, y: float, tol: float = 1e-9) -> bool:
+        """Whether the credible region holds ``(x, y)`` (within ``tol`` metres)."""
+        return bool(self.region.distance(shapely.Point(x, y)) <= tol)
+
+
+#: The posterior point is reported when its 95 % disc covers at most this share of the
+#: prior's area.
+COMPACT_SHARE = 0.25
+
+
+def _prior_support(world: Map | BaseGeometry | None, readings: Readings) -> BaseGeometry:
+    if world is not None:
+        return getattr(world, "free", world)
+    lo = readings.xy.min(axis=0) - NO_MAP_MARGIN_M
+    hi = readings.xy.max(axis=0) + NO_MAP_MARGIN_M
+    return shapely.box(lo[0], lo[1], hi[0], hi[1])
+
+
+def _start_cells(support: BaseGeometry, n_cells: int) -> tuple[np.ndarray, np.ndarray]:
+    x0, y0, x1, y1 = support.bounds
+    h = math.sqrt(max((x1 - x0) * (y1 - y0), 1e-12) / n_cells)
+    xs = np.arange(x0 + h / 2, x1, h)
+    ys = np.arange(y0 + h / 2, y1, h)
+    gx, gy = np.meshgrid(xs, ys)
+    c = np.stack([gx.ravel(), gy.ravel()], axis=-1)
+    keep = shapely.contains_xy(support, c[:, 0], c[:, 1])
+    if not keep.any():  # a support thinner than a cell: its representative point
+        p = support.representative_point()
+        return np.array([[p.x, p.y]]), np.array([h])
+    return c[keep], np.full(int(keep.sum()), h)
+
+
+def _masses(logp: np.ndarray, sizes: np.ndarray) -> np.ndarray:
+    w = np.exp(logp - logp.max()) * sizes * sizes
+    return w / w.sum()
+
+
+def _credible(logp: np.ndarray, mass: np.ndarray, level: float) -> np.ndarray:
+    """Indices of the densest cells holding ``level`` of the mass."""
+    order = np.argsort(-logp, kind="stable")
+    k = int(np.searchsorted(np.cumsum(mass[order]), level * (1.0 - 1e-12))) + 1
+    return order[:min(k, order.size)]
+
+
+def _to_split(centers: np.ndarray, sizes: np.ndarray, logp: np.ndarray, mass: np.ndarray
+              ) -> np.ndarray:
+    """The cells to split: the densest holding 99.9 % and the cells touching them."""
+    top = _credible(logp, mass, _SPLIT_MASS)
+    tree = cKDTree(centers)
+    reach = (sizes[top] + sizes.max()) / 2.0 * 1.001
+    near = tree.query_ball_point(centers[top], reach, p=np.inf)
+    pick = np.zeros(centers.shape[0], dtype=bool)
+    pick[top] = True
+    for t, cand in zip(top, near):
+        cand = np.asarray(cand, dtype=int)
+        gap = np.max(np.abs(centers[cand] - centers[t]), axis=1)
+        pick[cand[gap <= (sizes[cand] + sizes[t]) / 2.0 * 1.001]] = True
+    return np.flatnonzero(pick & (sizes > _MIN_CELL_M))
+
+
+def _split(centers: np.ndarray, sizes: np.ndarray, idx: np.ndarray, support: BaseGeometry
+           ) -> tuple[np.ndarray, np.ndarray]:
+    q = sizes[idx] / 4.0
+    off = np.array([[-1, -1], [1, -1], [-1, 1], [1, 1]], dtype=float)
+    kids = (centers[idx][:, None, :] + off[None, :, :] * q[:, None, None]).reshape(-1, 2)
+    ksz = np.repeat(sizes[idx] / 2.0, 4)
+    keep = shapely.contains_xy(support, kids[:, 0], kids[:, 1])
+    return kids[keep], ksz[keep]
+
+
+def _climb(readings: Readings, starts: np.ndarray, step: float, support: BaseGeometry
+           ) -> np.ndarray:
+    """Local maxima of the likelihood from each start: a compass search, all starts at
+    once, the step halved when no neighbour is better, down to :data:`_CLIMB_STOP_M`."""
+    off = np.array([[1, 0], [-1, 0], [0, 1], [0, -1], [1, 1], [1, -1], [-1, 1], [-1, -1]],
+                   dtype=float)
+    pts = starts.copy()
+    val = log_likelihood(readings, pts)
+    steps = np.full(pts.shape[0], step)
+    for _ in range(_CLIMB_ROUNDS):
+        live = steps >= _CLIMB_STOP_M
+        if not live.any():
+            break
+        cand = (pts[live][:, None, :] + off[None] * steps[live][:, None, None]).reshape(-1, 2)
+        inside = shapely.contains_xy(support, cand[:, 0], cand[:, 1])
+        cv = np.full(cand.shape[0], -np.inf)
+        if inside.any():
+            cv[inside] = log_likelihood(readings, cand[inside])
+        cv = cv.reshape(-1, off.shape[0])
+        k = np.argmax(cv, axis=1)
+        better = cv[np.arange(k.size), k] > val[live]
+        idx = np.flatnonzero(live)
+        up = idx[better]
+        pts[up] = cand.reshape(-1, off.shape[0], 2)[better, k[better]]
+        val[up] = cv[better, k[better]]
+        steps[idx[~better]] /= 2.0
+    return pts
+
+
+def _starts(centers: np.ndarray, sizes: np.ndarray, logp: np.ndarray, seeds: np.ndarray
+            ) -> np.ndarray:
+    """The densest first-grid cells, at least three cells apart, and the given seeds."""
+    order = np.argsort(-logp, kind="stable")
+    picked: list[np.ndarray] = []
+    for i in order:
+        c = centers[i]
+        if all(np.max(np.abs(c - p)) > 3.0 * sizes[i] for p in picked):
+            picked.append(c)
+            if len(picked) == _N_STARTS:
+                break
+    return np.concatenate([np.array(picked).reshape(-1, 2), seeds.reshape(-1, 2)])
+
+
+def _anchor_cells(centers: np.ndarray, sizes: np.ndarray, anchors: np.ndarray) -> np.ndarray:
+    """Cells holding an anchor (a local maximum) that are still coarser than
+    :data:`_ANCHOR_CELL_M`: a sharp mode must not hide between coarse cell centres."""
+    if anchors.size == 0:
+        return np.zeros(0, dtype=int)
+    gap = np.max(np.abs(centers[None, :, :] - anchors[:, None, :]), axis=2)
+    hold = gap <= sizes[None, :] / 2.0 * 1.000001
+    idx = np.flatnonzero(hold.any(axis=0))
+    return idx[sizes[idx] > _ANCHOR_CELL_M]
+
+
+def _refine(readings: Readings, support: BaseGeometry, seeds: np.ndarray, *, credible: float,
+            n_cells: int, min_cells: int, max_rounds: int
+            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Cells, sizes and log-densities of the adaptive grid (module notes)."""
+    centers, sizes = _start_cells(support, n_cells)
+    logp = log_likelihood(readings, centers)
+    anchors = _climb(readings, _starts(centers, sizes, logp, seeds), float(sizes[0]) / 2.0,
+                     support) if readings.heard else np.zeros((0, 2))
+    for _ in range(max_rounds + 8):
+        mass = _masses(logp, sizes)
+        forced = _anchor_cells(centers, sizes, anchors)
+        if forced.size == 0 and _credible(logp, mass, credible).size >= min_cells:
+            break
+        idx = np.union1d(_to_split(centers, sizes, logp, mass), forced)
+        if idx.size == 0:
+            break
+        kids, ksz = _split(centers, sizes, idx, support)
+        keep = np.ones(centers.shape[0], dtype=bool)
+        keep[idx] = False
+        centers = np.concatenate([centers[keep], kids])
+        sizes = np.concatenate([sizes[keep], ksz])
+        logp = np.concatenate([logp[keep], log_likelihood(readings, kids)])
+    return centers, sizes, logp
+
+
+def _residual_excess(readings: Readings, x: float, y: float) -> float:
+    """Mean squared residual at ``(x, y)`` beyond the model's variance, dB² (>= 0)."""
+    r = readings
+    if int(r.present.sum()) < 3:
+        return 0.0
+    shape, var = shape_and_variance(r, np.array([[x, y]]))
+    shape, var = shape[0], var[0]
+    p = r.present
+    lev = np.zeros(r.n_levels)
+    for k in range(r.n_levels):
+        m = p & (r.level == k)
+        if m.any():
+            lev[k] = float(np.average(r.value[m] - shape[m], weights=1.0 / var[m]))
+    res = r.value[p] - shape[p] - lev[r.level[p]]
+    ratio = float(np.mean(res ** 2 / var[p]))
+    if ratio <= _EXCESS:
+        return 0.0
+    return float(np.mean(res ** 2) - np.mean(var[p]))
+
+
+def _region(centers: np.ndarray, sizes: np.ndarray, idx: np.ndarray, support: BaseGeometry
+            ) -> BaseGeometry:
+    half = sizes[idx] / 2.0
+    c = centers[idx]
+    boxes = shapely.box(c[:, 0] - half, c[:, 1] - half, c[:, 0] + half, c[:, 1] + half)
+    cells = shapely.union_all(boxes)
+    return shapely.intersection(cells, support)
+
+
+def posterior(logs: RssLog | Sequence[RssLog], world: Map | BaseGeometry | None = None, *,
+              options: ModelOptions = ModelOptions(), credible: float = 0.95,
+              seeds: np.ndarray | None = None, n_cells: int = 600, min_cells: int = 24,
+              max_rounds: int = 14) -> Posterior:
+    """The posterior of the emitter position from the readings of one or more logs.
+
+    Parameters
+    ----------
+    logs
+        One validated log, or several logs of the same emitter (fused: the product of
+        their likelihoods, each with its own level, sensitivity and dropouts).
+    world
+        The map (:class:`geometry.Map`, or a shapely geometry of the free space): the
+        prior's support.  None: the readings' box grown by :data:`NO_MAP_MARGIN_M`.
+    options
+        The reading model (:class:`localize.readings_model.ModelOptions`).
+    credible
+        Probability of the credible region, in (0, 1).
+    seeds
+        (K, 2) points where a mode may lie (a line fix): local searches start there too.
+    n_cells, min_cells, max_rounds
+        Cells of the first grid over the support; cells the credible set must hold to be
+        resolved; most rounds of refinement.
+
+    Returns
+    -------
+    Posterior
+        The region, the maximum-a-posteriori point, its 95 % radius and the cells.
+
+    Examples
+    --------
+    One omni robot drives 10 m east and 10 m north; the emitter at (4, 3):
+
+    >>> import numpy as np
+    >>> from shapely.geometry import box
+    >>> from localize import RssLog
+    >>> s = np.linspace(0.0, 10.0, 101)
+    >>> x, y = np.r_[s, np.full(101, 10.0)], np.r_[np.zeros(101), s]
+    >>> n = x.size
+    >>> log = RssLog.from_columns({"robot": ["r0"] * n, "t": 0.2 * np.arange(n),
+    ...     "x": x, "y": y, "yaw": np.zeros(n), "antenna": ["omni"] * n,
+    ...     "offset": np.zeros(n),
+    ...     "rss_dbm": 20.0 - 20.0 * np.log10(np.hypot(x - 4.0, y - 3.0))})
+    >>> post = posterior(log, box(-5, -5, 15, 15))
+    >>> round(post.x, 1), round(post.y, 1), post.holds(4.0, 3.0), post.compact
+    (4.0, 3.0, True, True)
+    """
+    readings = bin_readings(logs, options)
+    support = _prior_support(world, readings) if len(readings) or world is not None \
+        else shapely.box(-NO_MAP_MARGIN_M, -NO_MAP_MARGIN_M, NO_MAP_MARGIN_M, NO_MAP_MARGIN_M)
+    seeds = np.zeros((0, 2)) if seeds is None else np.asarray(seeds, dtype=float).reshape(-1, 2)
+    seeds = seeds[shapely.contains_xy(support, seeds[:, 0], seeds[:, 1])]
+    kw = dict(credible=credible, n_cells=n_cells, min_cells=min_cells, max_rounds=max_rounds)
+    centers, sizes, logp = _refine(readings, support, seeds, **kw)
+    best = int(np.argmax(logp))
+    excess = _residual_excess(readings, *centers[best]) if readings.heard else 0.0
+    if excess > 0.0:
+        opt = replace(options, shadowing_db=math.sqrt(options.shadowing_db ** 2 + excess))
+        readings = bin_readings(logs, opt)
+        centers, sizes, logp = _refine(readings, support, seeds, **kw)
+        best = int(np.argmax(logp))
+    mass = _masses(logp, sizes)
+    idx = _credible(logp, mass, credible)
+    region = _region(centers, sizes, idx, support)
+    x, y = (float(v) for v in centers[best])
+    dist = np.hypot(centers[:, 0] - x, centers[:, 1] - y)
+    order = np.argsort(dist, kind="stable")
+    k = int(np.searchsorted(np.cumsum(mass[order]), credible * (1.0 - 1e-12)))
+    radius = float(dist[order[min(k, order.size - 1)]] + sizes[order[min(k, order.size - 1)]]
+                   / math.sqrt(2.0))
+    compact = bool(readings.heard and math.pi * radius ** 2 <= COMPACT_SHARE * support.area)
+    return Posterior(region, float(region.area), x, y, radius, compact, centers, sizes, mass,
+                     float(readings.options.shadowing_db), bool(readings.heard))

@@ -1,0 +1,441 @@
+"""The free-space model of every reading of a log, for the posterior
+(:mod:`localize.posterior`): readings binned along each robot's path, their noise, and the
+log-likelihood of candidate emitter positions with the unknown level profiled out.
+
+Notes
+-----
+A reading at position ``q`` with boresight ``β`` of an emitter at ``p`` is modelled as
+``L + Gr(θ) − 20·log10 max(|p − q|, d_min) + e``, ``θ`` the angle between the boresight
+and the direction from ``q`` to ``p``; ``Gr = 0`` for omni antennas, else the sinc² lobe
+``10·log10 G + 20·log10|sinc(G·θ)|`` floored ``pattern_floor_db`` below its peak.  ``L``
+(transmit power, wavelength and receiver calibration together) is unknown: one level per
+log by default (the receivers of one log share a calibration), one per robot when they
+do not.  It is profiled out: for each candidate ``p`` it takes its weighted least-squares
+value from the received readings.
+
+The error ``e`` has variance ``σ_n²/c + σ_s² + (20/ln10 · σ_xy/d)² + (Gr'(θ)·σ_yaw)²``:
+receiver noise averaged over the ``c`` readings of a bin, shadowing, and the logged
+position and heading jitter (estimated from the log's own poses) carried through the
+model.  Shadowing is correlated over ``ℓ`` metres (``exp(−r/ℓ)``), so bins near one
+another share it; each bin's log-likelihood is divided by its design effect
+``1 + Σ_j ρ_bj`` (the sum of its correlations with the other bins), which keeps a long
+run of correlated readings from counting as many independent ones.
+
+A missing reading (nothing above the sensitivity) is censored evidence: the emitter was
+either silent (a dropout, probability ``q``) or too weak there,
+``P = q + (1 − q)·Φ((S − μ)/σ)``.  The sensitivity ``S`` is the log's weakest received
+reading; ``q`` is the share of readings missing where the neighbouring readings were
+strong (at least 3 dB above ``S``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+from scipy.special import ndtr
+
+from geometry.errors import real_number
+
+from .angles import wrap_angle as wrap
+from .fitting import log_sinc_db
+from .groups import is_omni
+from .logs import RssLog
+
+__all__ = ["ModelOptions", "Readings", "bin_readings", "log_likelihood", "shape_and_variance"]
+
+_DB20 = 20.0 / math.log(10.0)
+_MAD = 1.4826
+_STRONG_DB = 3.0  # a reading this far above the sensitivity cannot be lost to it
+_NEIGHBOUR_S = 10.0  # how far in time a missing reading's neighbours may be
+_Q_RANGE = (0.01, 0.9)
+_MISSING_SPAN = 3.0  # a bin of missing readings spans this many bins of received ones
+_NEWTON = 1
+_CHUNK = 1024  # candidate points per block of the likelihood (memory, not speed)
+
+
+@dataclass(frozen=True)
+class ModelOptions:
+    """Knobs of the reading model (:func:`bin_readings`).
+
+    Attributes
+    ----------
+    noise_db
+        Receiver noise standard deviation of one reading, dB, > 0.
+    shadowing_db
+        Standard deviation of the shadowing to allow for, dB, >= 0 (raised from the
+        residuals by :func:`localize.posterior.posterior` when they call for more).
+    shadowing_corr_m
+        Its correlation length, metres, > 0.
+    gain_dbi
+        Peak gain of the directional antennas, dBi, > 0.
+    shared_level
+        One unknown level per log (True) or one per robot of each log (False).
+    min_distance_m
+        Distances below this are clamped to it (antenna heights, near field), metres.
+    pattern_floor_db
+        The directional pattern is floored this far below its peak, dB.
+    bin_length_m, bin_angle_rad
+        A bin of consecutive readings of one antenna spans at most this much path or
+        boresight turn.
+    """
+
+    noise_db: float = 0.5
+    shadowing_db: float = 0.0
+    shadowing_corr_m: float = 5.0
+    gain_dbi: float = 8.0
+    shared_level: bool = True
+    min_distance_m: float = 0.3
+    pattern_floor_db: float = 30.0
+    bin_length_m: float = 0.3
+    bin_angle_rad: float = math.radians(3.0)
+
+    def __post_init__(self) -> None:
+        o = "ModelOptions"
+        for name, low, strict in (("noise_db", 0.0, True), ("shadowing_db", 0.0, False),
+                                  ("shadowing_corr_m", 0.0, True), ("gain_dbi", 0.0, True),
+                                  ("min_distance_m", 0.0, True),
+                                  ("pattern_floor_db", 0.0, True), ("bin_length_m", 0.0, True),
+                                  ("bin_angle_rad", 0.0, True)):
+            object.__setattr__(self, name, real_number(o, name, getattr(self, name),
+                                                       low=low, strict=strict))
+
+
+@dataclass(frozen=True, eq=False)
+class Readings:
+    """The binned readings of one or more logs, ready for :func:`log_likelihood`.
+
+    Attributes
+    ----------
+    xy
+        (N, 2) mean logged position of each bin, metres.
+    boresight
+        (N,) mean boresight direction, radians (unused for omni bins).
+    directional
+        (N,) whether the bin's antenna is directional.
+    present
+        (N,) whether the bin holds received readings (else missing ones).
+    value
+        (N,) mean reading of a present bin, dBm (NaN for a missing bin).
+    count
+        (N,) readings in the bin.
+    level
+        (N,) index of the bin's unknown level, in ``range(n_levels)``.
+    n_levels
+        Number of unknown levels.
+    weight
+        (N,) one over the bin's design effect under the shadowing (1 without it).
+    sensitivity, dropout
+        (N,) the sensitivity (dBm) and dropout share of the bin's log.
+    pose_sigma, yaw_sigma
+        (N,) position (m) and heading (rad) jitter of the bin's robot.
+    options
+        The :class:`ModelOptions` they were built with.
+    """
+
+    xy: np.ndarray
+    boresight: np.ndarray
+    directional: np.ndarray
+    present: np.ndarray
+    value: np.ndarray
+    count: np.ndarray
+    level: np.ndarray
+    n_levels: int
+    weight: np.ndarray
+    sensitivity: np.ndarray
+    dropout: np.ndarray
+    pose_sigma: np.ndarray
+    yaw_sigma: np.ndarray
+    options: ModelOptions
+
+    def __len__(self) -> int:
+        return int(self.xy.shape[0])
+
+    @cached_property
+    def _columns(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Received bins, censored bins (of levels something was received at) and the
+        one-hot level matrices of each: computed once, used by every block."""
+        got = np.flatnonzero(self.present)
+        heard = np.bincount(self.level[got], minlength=self.n_levels) > 0
+        # A level nothing was received at can be as low as silence needs: no evidence.
+        miss = np.flatnonzero(~self.present & heard[self.level])
+        hot_got = np.zeros((got.size, self.n_levels))
+        hot_got[np.arange(got.size), self.level[got]] = 1.0
+        hot_miss = np.zeros((miss.size, self.n_levels))
+        hot_miss[np.arange(miss.size), self.level[miss]] = 1.0
+        return got, miss, hot_got, hot_miss
+
+    @property
+    def heard(self) -> bool:
+        """Whether any reading was received."""
+        return bool(np.any(self.present))
+
+
+def _jitter(v: np.ndarray) -> float:
+    """Scatter of a pose coordinate about a locally straight path: from the median of
+    its second differences (0 for exact poses; vertices and turns are outliers)."""
+    if v.size < 3:
+        return 0.0
+    d2 = v[2:] - 2.0 * v[1:-1] + v[:-2]
+    return float(_MAD * np.median(np.abs(d2)) / math.sqrt(6.0))
+
+
+def _robot_jitter(log: RssLog, rows: np.ndarray) -> tuple[float, float]:
+    """Position and heading jitter of one robot from its distinct poses."""
+    t = log.t[rows]
+    first = np.r_[True, np.diff(t) != 0]
+    r = rows[first]
+    pos = math.hypot(_jitter(log.x[r]), _jitter(log.y[r])) / math.sqrt(2.0)
+    return pos, _jitter(np.unwrap(log.yaw[r]))
+
+
+def _dropout(log: RssLog, series: list[np.ndarray], floor: float) -> float:
+    """Share of readings missing where their received neighbours were strong."""
+    strong_missing = strong_present = 0
+    for rows in series:
+        v = log.rss[rows]
+        t = log.t[rows]
+        ok = np.isfinite(v)
+        strong_present += int(np.sum(v[ok] >= floor))
+        if not ok.any() or ok.all():
+            continue
+        idx = np.flatnonzero(ok)
+        miss = np.flatnonzero(~ok)
+        after = np.searchsorted(idx, miss)
+        has = (after > 0) & (after < idx.size)
+        prev, nxt = idx[np.clip(after - 1, 0, idx.size - 1)], idx[np.clip(after, 0, idx.size - 1)]
+        near = has & (t[miss] - t[prev] <= _NEIGHBOUR_S) & (t[nxt] - t[miss] <= _NEIGHBOUR_S)
+        strong = near & (v[prev] >= floor) & (v[nxt] >= floor)
+        strong_missing += int(strong.sum())
+    total = strong_missing + strong_present
+    q = strong_missing / total if total else _Q_RANGE[0]
+    return float(min(max(q, _Q_RANGE[0]), _Q_RANGE[1]))
+
+
+def _bins_of_series(log: RssLog, rows: np.ndarray, omni: bool, opt: ModelOptions
+                    ) -> np.ndarray:
+    """Bin index (0, 1, ...) of each row of one antenna's series, time order: a new bin
+    where reception starts or stops, or the path or boresight has moved a bin's span."""
+    x, y = log.x[rows], log.y[rows]
+    step = np.r_[0.0, np.hypot(np.diff(x), np.diff(y))]
+    s = np.cumsum(step)
+    ok = np.isfinite(log.rss[rows])
+    switch = np.r_[0, np.cumsum(ok[1:] != ok[:-1])]
+    # Silence says little about where along a metre it fell: longer bins for it.
+    span = np.floor(s / np.where(ok, opt.bin_length_m, _MISSING_SPAN * opt.bin_length_m))
+    key = [switch, span]
+    if not omni:
+        b = np.unwrap(log.yaw[rows] + log.offset[rows])
+        turn = np.cumsum(np.r_[0.0, np.abs(np.diff(b))])
+        key.append(np.floor(turn / opt.bin_angle_rad))
+    new = np.zeros(rows.size, dtype=bool)
+    new[0] = True
+    for k in key:
+        new[1:] |= k[1:] != k[:-1]
+    return np.cumsum(new) - 1
+
+
+def _series(log: RssLog) -> list[tuple[str, str, np.ndarray]]:
+    out = []
+    for robot in log.robots():
+        rows = log.rows_of(robot)
+        for ant in dict.fromkeys(log.antenna[rows].tolist()):
+            out.append((robot, str(ant), rows[log.antenna[rows] == ant]))
+    return out
+
+
+def _log_bins(log: RssLog, opt: ModelOptions, level0: int) -> tuple[dict[str, np.ndarray], int]:
+    """The bins of one log, as columns, and the number of levels it adds."""
+    series = _series(log)
+    ok_all = np.isfinite(log.rss)
+    sens = float(np.min(log.rss[ok_all])) if ok_all.any() else -math.inf
+    q = _dropout(log, [s[2] for s in series], sens + _STRONG_DB)
+    robots = {r: k for k, r in enumerate(log.robots())}
+    jit = {r: _robot_jitter(log, log.rows_of(r)) for r in robots}
+    cols: dict[str, list[np.ndarray]] = {k: [] for k in (
+        "x", "y", "b", "dir", "present", "value", "count", "level", "pose", "yaw")}
+    for robot, ant, rows in series:
+        omni = is_omni(ant)
+        ids = _bins_of_series(log, rows, omni, opt)
+        n = int(ids[-1]) + 1
+        cnt = np.bincount(ids, minlength=n).astype(float)
+        mean = lambda v: np.bincount(ids, weights=v, minlength=n) / cnt  # noqa: E731
+        v = log.rss[rows]
+        ok = np.isfinite(v)
+        b = np.unwrap(log.yaw[rows] + log.offset[rows])
+        cols["x"].append(mean(log.x[rows]))
+        cols["y"].append(mean(log.y[rows]))
+        cols["b"].append(np.asarray(wrap(mean(b))))
+        cols["dir"].append(np.full(n, not omni))
+        present = np.bincount(ids, weights=ok.astype(float), minlength=n) > 0
+        cols["present"].append(present)
+        cols["value"].append(np.where(present, mean(np.where(ok, v, 0.0)), np.nan))
+        cols["count"].append(cnt)
+        lev = level0 + (0 if opt.shared_level else robots[robot])
+        cols["level"].append(np.full(n, lev, dtype=int))
+        cols["pose"].append(np.full(n, jit[robot][0]))
+        cols["yaw"].append(np.full(n, jit[robot][1]))
+    out = {k: np.concatenate(v) for k, v in cols.items()}
+    out["sens"] = np.full(out["x"].size, sens)
+    out["q"] = np.full(out["x"].size, q)
+    return out, (1 if opt.shared_level else len(robots))
+
+
+def _design_weights(xy: np.ndarray, var: np.ndarray, opt: ModelOptions) -> np.ndarray:
+    """One over each bin's design effect ``1 + Σ_j ρ_bj`` under the shadowing."""
+    s2 = opt.shadowing_db ** 2
+    if s2 == 0.0 or xy.shape[0] < 2:
+        return np.ones(xy.shape[0])
+    sd = np.sqrt(var + s2)
+    eff = np.ones(xy.shape[0])
+    for a in range(0, xy.shape[0], _CHUNK):
+        blk = slice(a, a + _CHUNK)
+        r = np.hypot(xy[blk, None, 0] - xy[None, :, 0], xy[blk, None, 1] - xy[None, :, 1])
+        rho = s2 * np.exp(-r / opt.shadowing_corr_m) / (sd[blk, None] * sd[None, :])
+        eff[blk] = rho.sum(axis=1) - s2 / sd[blk] ** 2 + 1.0
+    return 1.0 / np.maximum(eff, 1.0)
+
+
+def bin_readings(logs: RssLog | Sequence[RssLog], options: ModelOptions = ModelOptions()
+                 ) -> Readings:
+    """Bin the readings of one or more logs of one emitter (:class:`Readings`).
+
+    Parameters
+    ----------
+    logs
+        One validated log or several; each log has its own level(s), sensitivity and
+        dropout share, and robots of different logs are distinct.
+    options
+        The model's knobs.
+
+    Returns
+    -------
+    Readings
+        The bins of all logs, in log, robot, antenna and time order.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from localize import RssLog
+    >>> s = np.linspace(0.0, 3.0, 31)
+    >>> log = RssLog.from_columns({"robot": ["r0"] * 31, "t": s, "x": s, "y": 0 * s,
+    ...     "yaw": 0 * s, "antenna": ["omni"] * 31, "offset": 0 * s,
+    ...     "rss_dbm": -20.0 - 20.0 * np.log10(np.hypot(s - 1.0, 2.0))})
+    >>> r = bin_readings(log)
+    >>> len(r), bool(r.present.all()), int(r.count.sum())
+    (11, True, 31)
+    """
+    logs = [logs] if isinstance(logs, RssLog) else list(logs)
+    parts, level0 = [], 0
+    for log in logs:
+        if len(log) == 0:
+            continue
+        cols, n_lev = _log_bins(log, options, level0)
+        parts.append(cols)
+        level0 += n_lev
+    keys = ("x", "y", "b", "dir", "present", "value", "count", "level", "pose", "yaw",
+            "sens", "q")
+    c = {k: (np.concatenate([p[k] for p in parts]) if parts else np.zeros(0)) for k in keys}
+    xy = np.stack([c["x"], c["y"]], axis=-1) if parts else np.zeros((0, 2))
+    var = options.noise_db ** 2 / np.maximum(c["count"], 1.0) if parts else np.zeros(0)
+    return Readings(xy, c["b"], c["dir"].astype(bool), c["present"].astype(bool), c["value"],
+                    c["count"], c["level"].astype(int), level0,
+                    _design_weights(xy, var, options), c["sens"], c["q"], c["pose"],
+                    c["yaw"], options)
+
+
+def shape_and_variance(r: Readings, pts: np.ndarray, idx: np.ndarray | None = None, *,
+                       averaged: bool = True) -> tuple[np.ndarray, np.ndarray]:
+    """The model's mean reading without its level (dB) and its error variance (dB²), of
+    the bins ``idx`` (all by default; columns) for every point (rows) of ``pts`` (M, 2):
+    the variance of the bin's mean reading (``averaged``) or of one of its readings."""
+    opt = r.options
+    sel = slice(None) if idx is None else idx
+    xy, count, pose = r.xy[sel], r.count[sel], r.pose_sigma[sel]
+    dx = pts[:, None, 0] - xy[None, :, 0]
+    dy = pts[:, None, 1] - xy[None, :, 1]
+    d2 = np.maximum(dx * dx + dy * dy, opt.min_distance_m ** 2)
+    shape = (-0.5 * _DB20) * np.log(d2)
+    noise = opt.noise_db ** 2 / count if averaged else np.full(count.shape, opt.noise_db ** 2)
+    var = np.broadcast_to(noise + opt.shadowing_db ** 2, d2.shape)
+    if np.any(pose > 0):
+        var = var + (_DB20 * pose) ** 2 / d2
+    directional, yaw = r.directional[sel], r.yaw_sigma[sel]
+    if directional.any():
+        g = 10.0 ** (opt.gain_dbi / 10.0)
+        theta = np.asarray(wrap(np.arctan2(dy, dx) - r.boresight[sel][None, :]))
+        lobe, slope = log_sinc_db(g * theta)
+        floor = -opt.pattern_floor_db
+        gain = np.where(lobe > floor, lobe, floor) + opt.gain_dbi
+        shape = shape + np.where(directional, gain, 0.0)
+        if np.any(yaw > 0):
+            slope = np.where(lobe > floor, slope * g, 0.0)
+            var = var + np.where(directional, (slope * yaw) ** 2, 0.0)
+    return shape, var
+
+
+def _block(r: Readings, pts: np.ndarray) -> np.ndarray:
+    """Log-likelihood of the points ``pts`` (module notes)."""
+    got, miss, onehot, hot = r._columns
+    shape, var = shape_and_variance(r, pts, got)
+    w = r.weight[got]
+    a = w / var
+    resid0 = r.value[got] - shape
+    den = a @ onehot
+    level = ((a * resid0) @ onehot) / np.where(den > 0, den, 1.0)
+    res = resid0 - level @ onehot.T
+    ll = -0.5 * np.sum(a * res * res, axis=1)
+    if var.strides[0] != 0:  # the variance depends on the point (pose jitter terms)
+        ll -= 0.5 * np.sum(w * np.log(var), axis=1)
+    if miss.size:
+        shape_m, var_m = shape_and_variance(r, pts, miss, averaged=False)
+        sd = np.sqrt(var_m)
+        q = r.dropout[miss]
+        wc = r.weight[miss] * r.count[miss]
+        for _ in range(_NEWTON):
+            # Newton steps of the level on the whole likelihood, silence included: the
+            # received readings alone put it too high when few clear the sensitivity.
+            z = (r.sensitivity[miss] - level @ hot.T - shape_m) / sd
+            phi = np.exp(-0.5 * z * z) / math.sqrt(2.0 * math.pi)
+            pm = q + (1.0 - q) * ndtr(z)
+            g1 = (1.0 - q) * phi / (sd * pm)  # -d log pm / dL
+            h1 = g1 * (g1 + z / sd)  # -d² log pm / dL², >= 0
+            grad = (a * (res)) @ onehot - (wc * g1) @ hot
+            hess = den + (wc * np.maximum(h1, 0.0)) @ hot
+            level = level + grad / np.where(hess > 0, hess, 1.0)
+            res = resid0 - level @ onehot.T
+        z = (r.sensitivity[miss] - level @ hot.T - shape_m) / sd
+        ll = -0.5 * np.sum(a * res * res, axis=1)
+        if var.strides[0] != 0:
+            ll -= 0.5 * np.sum(w * np.log(var), axis=1)
+        ll += np.sum(wc * np.log(q + (1.0 - q) * ndtr(z)), axis=1)
+    return ll
+
+
+def log_likelihood(readings: Readings, points: np.ndarray) -> np.ndarray:
+    """Log-likelihood (up to a constant) of emitter positions given the readings.
+
+    Parameters
+    ----------
+    readings
+        From :func:`bin_readings`.
+    points
+        (M, 2) candidate positions, metres.
+
+    Returns
+    -------
+    ndarray
+        (M,) log-likelihood of each point, with each level at its best value for that
+        point (profiled out); all zeros when nothing was received (every position
+        explains silence equally well).
+    """
+    pts = np.asarray(points, dtype=float).reshape(-1, 2)
+    if not readings.heard:
+        return np.zeros(pts.shape[0])
+    out = np.empty(pts.shape[0])
+    for a in range(0, pts.shape[0], _CHUNK):
+        out[a:a + _CHUNK] = _block(readings, pts[a:a + _CHUNK])
+    return out
