@@ -229,9 +229,10 @@ def _refine(readings: Readings, support: BaseGeometry, seeds: np.ndarray, *, cre
     for _ in range(max_rounds + 8):
         mass = _masses(logp, sizes)
         forced = _anchor_cells(centers, sizes, anchors)
-        if forced.size == 0 and _credible(logp, mass, credible).size >= min_cells:
+        resolved = _credible(logp, mass, credible).size >= min_cells
+        if resolved and forced.size == 0:
             break
-        idx = np.union1d(_to_split(centers, sizes, logp, mass), forced)
+        idx = forced if resolved else np.union1d(_to_split(centers, sizes, logp, mass), forced)
         if idx.size == 0:
             break
         kids, ksz = _split(centers, sizes, idx, support)

@@ -230,7 +230,8 @@ def _bins_of_series(log: RssLog, rows: np.ndarray, omni: bool, opt: ModelOptions
     if not omni:
         b = np.unwrap(log.yaw[rows] + log.offset[rows])
         turn = np.cumsum(np.r_[0.0, np.abs(np.diff(b))])
-        key.append(np.floor(turn / opt.bin_angle_rad))
+        key.append(np.floor(turn / np.where(ok, opt.bin_angle_rad,
+                                            _MISSING_SPAN * opt.bin_angle_rad)))
     new = np.zeros(rows.size, dtype=bool)
     new[0] = True
     for k in key:
