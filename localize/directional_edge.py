@@ -14,6 +14,7 @@ from .fitting import (
     DB10,
     DB20,
     accept,
+    edge_bound,
     edge_builder,
     edge_frame,
     fit_least_squares,
@@ -136,7 +137,9 @@ def fit_directional_edge(g: RunGroup, st: PeakOptions) -> PeakFit:
     (no lobe crossing), a reading above the sidelobe envelope of the fitted lobe
     (:func:`localize.fitting.sidelobe_excess`), or a failed acceptance test
     (:func:`localize.fitting.accept`).  The direction is exact; moving the crossing by δ
-    shifts the line by ``δ·|sin ψ|``: ``σ_perp² = (se(s_c)·|sin ψ|)² + floor²``.
+    shifts the line by ``δ·|sin ψ|``: ``σ_perp² = (se(s_c)·|sin ψ|)² + floor²``.  A fit
+    whose crossing lies beyond an end of the run gives the half-plane beyond the
+    boresight through that end (:func:`localize.fitting.edge_bound`).
     """
     h, u, o, xy, s_all = edge_frame(g)
     psi = g.offset()
@@ -145,6 +148,7 @@ def fit_directional_edge(g: RunGroup, st: PeakOptions) -> PeakFit:
         return reject(g, "boresight along the edge: no lobe crossing")
     phi = h + psi
     build = edge_builder(g, st, o, u, phi, sin_psi)
+    bound = edge_bound(g, st, o, u, phi, sin_psi)
     lo, hi = float(s_all.min()), float(s_all.max())
     model = _LobeModel(o, u, phi, st.gain, xy[g.valid], g.rss[g.valid])
     y_all = model.rss
@@ -176,4 +180,5 @@ def fit_directional_edge(g: RunGroup, st: PeakOptions) -> PeakFit:
         return reject(g, side, n_readings=n, n_fit=int(lobe.sum()), peak=float(res.x[1]),
                       params=tuple(map(float, res.x)))
     return accept(g, st, res, build, n=n, n_fit=int(lobe.sum()), lo=lo, hi=hi,
-                  straight=(s_valid[lobe], y_all[lobe]), positions=model.positions[lobe])
+                  straight=(s_valid[lobe], y_all[lobe]), positions=model.positions[lobe],
+                  bound=bound)

@@ -12,12 +12,13 @@ from scipy.optimize import OptimizeResult, least_squares
 
 from .angles import wrap_angle
 from .groups import RunGroup
-from .lines import BearingLine, PeakFit
+from .lines import BearingLine, HalfPlane, PeakFit
 from .options import PeakOptions
 
 __all__ = [
-    "DB10", "DB20", "PRIOR_DOF", "LineBuilder", "accept", "censored", "correlation_inflation",
-    "covariance", "edge_builder", "edge_frame", "fit_least_squares", "log_sinc_db",
+    "DB10", "DB20", "HALFPLANE_K", "PRIOR_DOF", "BoundBuilder", "LineBuilder", "accept",
+    "censored", "correlation_inflation", "covariance", "edge_bound", "edge_builder",
+    "edge_frame", "fit_least_squares", "log_sinc_db",
     "or_censored", "pooled_sigma2", "reject", "shadowing_cov", "sidelobe_excess", "spacing",
 ]
 
@@ -34,6 +35,15 @@ _MAX_RHO = 0.9
 
 #: Makes a group's line from a fitted peak position and its standard error.
 LineBuilder = Callable[[float, float], BearingLine]
+
+#: Makes a group's half-plane from a fitted peak beyond an end of the run: the peak, its
+#: standard error, the end's position along the run and the side (+1 the far end ``hi``,
+#: −1 the near end ``lo``).
+BoundBuilder = Callable[[float, float, float, int], HalfPlane]
+
+#: Standard errors of the fitted peak by which a half-plane's boundary may lie inside
+#: the run's end (``docs/notes-localize.md``, Half-planes).
+HALFPLANE_K = 2.0
 
 
 def fit_least_squares(fun: Callable[[np.ndarray], np.ndarray],
@@ -213,13 +223,15 @@ def _straight_lr(straight: tuple[np.ndarray, np.ndarray], res: OptimizeResult,
 def accept(g: RunGroup, st: PeakOptions, res: OptimizeResult, build: LineBuilder, *,
            n: int, n_fit: int, lo: float, hi: float,
            straight: tuple[np.ndarray, np.ndarray] | None = None,
-           positions: np.ndarray | None = None) -> PeakFit:
+           positions: np.ndarray | None = None,
+           bound: BoundBuilder | None = None) -> PeakFit:
     """The tests a finished fit must pass to give its line.
 
     Standard error of the peak (parameter 1), the interior and flatness tests, and (with
     ``straight`` = the fitted readings' positions and values) the likelihood-ratio test
     against a straight profile.  ``positions`` (the fitted readings' map positions, edges)
-    adds the expected shadowing to the covariance.
+    adds the expected shadowing to the covariance.  ``bound`` (edges) makes the
+    half-plane of a fit whose peak lies beyond an end (:func:`edge_bound`).
 
     Notes
     -----
@@ -236,7 +248,8 @@ def accept(g: RunGroup, st: PeakOptions, res: OptimizeResult, build: LineBuilder
 
     A group gives no line when the fit fails or its Jacobian is singular; when the fitted
     peak lies outside the run's extent ``[lo, hi]`` (first to last reading, missing ones
-    included: a monotone profile whose peak lies beyond an end); when the profile is
+    included: a monotone profile whose peak lies beyond an end, which gives the
+    half-plane beyond that end instead, with ``bound``); when the profile is
     flat, ``se ≥ extent/√12`` (the fit places the peak no better than "somewhere on the
     run", an emitter far from a short edge); or when the peak lies less than ``z_min``
     standard errors inside an end (default 0: inside is enough).  The fit's status 0 (the
@@ -263,7 +276,9 @@ def accept(g: RunGroup, st: PeakOptions, res: OptimizeResult, build: LineBuilder
     common.update(peak_se=se, z=z,
                   params_se=tuple(float(math.sqrt(max(v, 0.0))) for v in np.diag(cov)))
     if not (lo < p[1] < hi):
-        return reject(g, "peak outside the run", **common)
+        side = 1 if p[1] >= hi else -1
+        hp = None if bound is None else bound(float(p[1]), se, hi if side > 0 else lo, side)
+        return reject(g, "peak outside the run", halfplane=hp, **common)
     if se >= (hi - lo) / math.sqrt(12.0):
         return reject(g, "flat profile: peak no better placed than anywhere on the run",
                       **common)
@@ -293,6 +308,44 @@ def edge_builder(g: RunGroup, st: PeakOptions, o: np.ndarray, u: np.ndarray,
                            direction=float(wrap_angle(direction)), weight=1.0 / sigma**2,
                            sigma_m=sigma, robot=g.robot, group=g.group, kind=g.kind,
                            antenna=g.antenna, sigma_rad=0.0)
+    return build
+
+
+def edge_bound(g: RunGroup, st: PeakOptions, o: np.ndarray, u: np.ndarray,
+               direction: float, sin_psi: float) -> BoundBuilder:
+    """The half-plane of an edge fit whose peak lies beyond an end of the run.
+
+    The edge's frame is that of :func:`edge_builder`: origin ``o``, unit vector ``u``,
+    the bearing lines' ``direction`` (perpendicular to the edge for omni, the boresight
+    for a directional antenna) and ``|sin ψ|`` between the two.
+
+    Notes
+    -----
+    A free-space omni profile ``P0 − 10·log10((s − s0)² + d²)`` rises monotonically up to
+    the foot ``s0``; a directional one up to the boresight crossing ``s_c``.  A fitted
+    peak beyond the end ``e`` (on ``side``) therefore says ``s ≥ e`` for the emitter's
+    foot or crossing, the half-plane beyond the bearing line through the end.  Its
+    boundary is moved back into the run by the margin ``max(0, K·se − excess)`` (``K`` =
+    :data:`HALFPLANE_K`, ``excess`` how far beyond the end the peak was fitted): a peak
+    fitted just beyond the end with a large standard error may well lie just inside,
+    one fitted far beyond it hardly.  The boundary is not moved beyond the end, where
+    the fitted peak is an extrapolation.  Moving the foot by δ along the edge moves the
+    bearing line by ``δ·|sin ψ|``, so margin and scale are multiplied by it; the scale of
+    the soft inequality is ``hypot(se·|sin ψ|, floor)``.
+    """
+    floor = g.floor(st)
+    nrm = np.array([-math.sin(direction), math.cos(direction)])
+    if float(nrm @ u) < 0:  # the normal of the bearing lines, towards +u
+        nrm = -nrm
+
+    def build(peak: float, se: float, end: float, side: int) -> HalfPlane:
+        excess = (peak - end) * side
+        margin = max(0.0, HALFPLANE_K * se - excess) * sin_psi
+        n = side * nrm
+        offset = float(n @ (o + end * u)) - margin
+        return HalfPlane(normal=(float(n[0]), float(n[1])), offset=offset,
+                         sigma_m=math.hypot(se * sin_psi, floor, 1e-6), robot=g.robot,
+                         group=g.group, kind=g.kind, antenna=g.antenna)
     return build
 
 

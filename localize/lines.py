@@ -1,4 +1,5 @@
-"""The results of line extraction: :class:`BearingLine`, the line the solver uses, and
+"""The results of line extraction: :class:`BearingLine`, the line the solver uses,
+:class:`HalfPlane`, the side of a run's end a rising profile puts the emitter on, and
 :class:`PeakFit`, one group's robust fit with its diagnostics."""
 
 from __future__ import annotations
@@ -6,7 +7,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-__all__ = ["BearingLine", "PeakFit"]
+__all__ = ["BearingLine", "HalfPlane", "PeakFit"]
 
 
 @dataclass(frozen=True)
@@ -37,6 +38,10 @@ class BearingLine:
         For a **range line** (``kind == "range"``, see :func:`localize.robust_lines`): the
         anchor of the same line on the other side of the edge, since an omni profile tells
         how far the emitter is from the edge but not on which side; None for bearing lines.
+    weak
+        True for a **weak line** (:mod:`localize.weak_lines`): the paper's raw-maximum
+        line of a group the robust fit rejected.  The solver may use it to place the
+        estimate, but it never counts towards a fix.
 
     Examples
     --------
@@ -56,6 +61,7 @@ class BearingLine:
     antenna: str
     sigma_rad: float = math.nan
     mirror: tuple[float, float] | None = None
+    weak: bool = False
 
     def sigma_at(self, distance: float) -> float:
         """Perpendicular standard deviation at ``distance`` metres from the anchor: the
@@ -63,6 +69,50 @@ class BearingLine:
         s0 = 0.0 if math.isnan(self.sigma_m) else self.sigma_m
         sr = 0.0 if math.isnan(self.sigma_rad) else self.sigma_rad
         return math.hypot(s0, distance * sr)
+
+
+@dataclass(frozen=True)
+class HalfPlane:
+    """A half-plane the emitter lies in, up to ``sigma_m``: ``normal·p >= offset``.
+
+    An edge whose profile rises to one end of the run (the fit puts the peak beyond that
+    end) says that the emitter's foot lies beyond the end
+    (:func:`localize.fitting.accept`); :class:`localize.RobustSolver` enters it as a soft
+    linear inequality, the hinge ``max(0, offset − normal·p)/sigma_m``.
+
+    Attributes
+    ----------
+    normal
+        Unit normal ``(nx, ny)``, pointing into the half-plane (towards the rising end of
+        the run for an omni edge; across the boresight, towards that end, for a
+        directional edge).
+    offset
+        ``normal·p`` of the boundary, metres: the run's end less the fit's margin.
+    sigma_m
+        Scale of the soft inequality, metres (> 0).
+    robot, group, kind, antenna
+        The run group it comes from, as for :class:`BearingLine`.
+
+    Examples
+    --------
+    >>> from localize.lines import HalfPlane
+    >>> hp = HalfPlane((1.0, 0.0), 10.0, 0.5, "r0", 0, "edge", "omni")
+    >>> hp.slack((9.0, 3.0)), hp.slack((12.0, 0.0))
+    (1.0, 0.0)
+    """
+
+    normal: tuple[float, float]
+    offset: float
+    sigma_m: float
+    robot: str
+    group: int
+    kind: str
+    antenna: str
+
+    def slack(self, p: tuple[float, float]) -> float:
+        """How far (m) the point ``p`` lies outside the half-plane (0 inside)."""
+        inner = self.normal[0] * float(p[0]) + self.normal[1] * float(p[1])
+        return max(0.0, float(self.offset) - inner)
 
 
 @dataclass(frozen=True)
@@ -100,6 +150,9 @@ class PeakFit:
         The group's floor on line standard deviations, metres: ``sigma_floor_m``
         combined with the scatter of the logged poses about the run's path (NaN when no
         line was made).
+    halfplane
+        For a fit rejected because its peak lies beyond an end of the run (a profile
+        rising to that end), the half-plane beyond that end; else None.
     """
 
     robot: str
@@ -117,3 +170,4 @@ class PeakFit:
     rms_db: float = math.nan
     params_se: tuple[float, ...] = ()
     floor_m: float = math.nan
+    halfplane: HalfPlane | None = None

@@ -6,7 +6,15 @@ import math
 
 import numpy as np
 
-from .fitting import DB10, accept, edge_builder, edge_frame, fit_least_squares, reject
+from .fitting import (
+    DB10,
+    accept,
+    edge_bound,
+    edge_builder,
+    edge_frame,
+    fit_least_squares,
+    reject,
+)
 from .groups import RunGroup
 from .lines import PeakFit
 from .options import PeakOptions
@@ -54,10 +62,13 @@ def fit_omni_edge(g: RunGroup, st: PeakOptions) -> PeakFit:
     of ``s0``, so ``σ_perp² = se(s0)² + floor²`` everywhere on the line
     (:meth:`localize.groups.RunGroup.floor`).  The acceptance tests are those of
     :func:`localize.fitting.accept`, the likelihood-ratio test included, with the
-    expected shadowing on the readings' positions.
+    expected shadowing on the readings' positions.  A fit whose foot lies beyond an end
+    of the run (a profile rising to that end) gives the half-plane beyond that end
+    (:func:`localize.fitting.edge_bound`).
     """
     h, u, o, xy, s_all = edge_frame(g)
     build = edge_builder(g, st, o, u, h + math.pi / 2.0, 1.0)
+    bound = edge_bound(g, st, o, u, h + math.pi / 2.0, 1.0)
     lo, hi = float(s_all.min()), float(s_all.max())
     s, y = s_all[g.valid], g.rss[g.valid]
     n = int(s.size)
@@ -84,4 +95,4 @@ def fit_omni_edge(g: RunGroup, st: PeakOptions) -> PeakFit:
     except (ValueError, np.linalg.LinAlgError):
         return reject(g, "fit failed", n_readings=n)
     return accept(g, st, res, build, n=n, n_fit=n, lo=lo, hi=hi, straight=(s, y),
-                  positions=xy[g.valid])
+                  positions=xy[g.valid], bound=bound)

@@ -21,7 +21,7 @@ from .directional_turn import fit_directional_turn
 from .fitting import PRIOR_DOF
 from .groups import run_groups
 from .level_check import LEVEL_MARK, level_check
-from .lines import BearingLine, PeakFit
+from .lines import BearingLine, HalfPlane, PeakFit
 from .logs import RssLog
 from .omni_edge import fit_omni_edge
 from .options import LOSSES, PeakOptions
@@ -34,11 +34,13 @@ __all__ = [
     "WEAK_SIGMA_M",
     "WEAK_SIGMA_RAD",
     "BearingLine",
+    "HalfPlane",
     "PeakFit",
     "PeakOptions",
     "LOSSES",
     "PRIOR_DOF",
     "paper_lines",
+    "robust_evidence",
     "robust_lines",
     "fit_peaks",
 ]
@@ -140,6 +142,55 @@ def robust_lines(log: RssLog, runs: Sequence[Run], options: PeakOptions = PeakOp
     """
     if weak not in (True, False, "always"):
         raise InputError("robust_lines", "weak", "True, False or 'always'", describe(weak))
+    return _evidence(log, runs, options, weak, ranges)[0]
+
+
+def robust_evidence(log: RssLog, runs: Sequence[Run], options: PeakOptions = PeakOptions(),
+                    *, weak: bool | str = False, ranges: bool = False
+                    ) -> tuple[list[BearingLine], list[HalfPlane]]:
+    """The lines of :func:`robust_lines` (same parameters) and the half-planes of the
+    edge fits whose peak lies beyond an end of the run.
+
+    Returns
+    -------
+    lines : list of BearingLine
+        As :func:`robust_lines` returns them.
+    halfplanes : list of HalfPlane
+        One per edge group whose profile rises to an end of its run
+        (:func:`localize.fitting.edge_bound`), in order of first appearance.
+
+    Raises
+    ------
+    InputError
+        ``robust_evidence: weak`` for a ``weak`` other than True, False or ``"always"``;
+        ``fit_peaks: options`` for ``options`` not a :class:`PeakOptions`.
+
+    Examples
+    --------
+    An omni robot drives 10 m along the x axis towards an emitter at (14, 3): the
+    profile rises to the end x = 10, so the emitter lies beyond it:
+
+    >>> import numpy as np
+    >>> from localize import RssLog, segment_log
+    >>> from localize.peaks import robust_evidence
+    >>> x = np.linspace(0.0, 10.0, 101)
+    >>> log = RssLog.from_columns({
+    ...     "robot": ["r0"] * 101, "t": 0.2 * np.arange(101), "x": x, "y": 0.0 * x,
+    ...     "yaw": 0.0 * x, "antenna": ["omni"] * 101, "offset": 0.0 * x,
+    ...     "rss_dbm": 20.0 - 20.0 * np.log10(np.hypot(x - 14.0, 3.0))})
+    >>> lines, (hp,) = robust_evidence(log, segment_log(log))
+    >>> lines, [round(v, 6) + 0.0 for v in hp.normal], round(hp.offset, 6)
+    ([], [1.0, 0.0], 10.0)
+    """
+    if weak not in (True, False, "always"):
+        raise InputError("robust_evidence", "weak", "True, False or 'always'",
+                         describe(weak))
+    return _evidence(log, runs, options, weak, ranges)
+
+
+def _evidence(log: RssLog, runs: Sequence[Run], options: PeakOptions, weak: bool | str,
+              ranges: bool) -> tuple[list[BearingLine], list[HalfPlane]]:
+    """The lines and half-planes of :func:`robust_evidence` (arguments checked)."""
     fits = fit_peaks(log, runs, options)
     lines = [f.line for f in fits if f.line is not None]
     if weak and (weak == "always" or not spread(lines)):
@@ -152,4 +203,4 @@ def robust_lines(log: RssLog, runs: Sequence[Run], options: PeakOptions = PeakOp
     if ranges:
         levels = OmniLevels(log, options.noise_db)
         lines.extend(r for f in fits if (r := range_line(f, levels)) is not None)
-    return lines
+    return lines, [f.halfplane for f in fits if f.halfplane is not None]

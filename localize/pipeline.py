@@ -16,7 +16,7 @@ from .lines import BearingLine
 from .logs import RssLog
 from .ols import paper_estimate
 from .options import PeakOptions
-from .peaks import paper_lines, robust_lines
+from .peaks import paper_lines, robust_evidence
 from .robust_solver import RobustSolver
 from .segments import Run, segment_log
 
@@ -162,7 +162,7 @@ def localize(log: RssLog, *, world: Map | BaseGeometry | None = None,
     if estimator == "paper":
         lines = paper_lines(log, runs)
         return Located(paper_estimate(lines, world), lines, runs)
-    lines = robust_lines(log, runs, options, weak=weak, ranges=ranges)
+    lines, halfplanes = robust_evidence(log, runs, options, weak=weak, ranges=ranges)
     if solver is None:
         solver = RobustSolver()
-    return Located(solver.solve(lines, world), lines, runs)
+    return Located(solver.solve(lines, world, halfplanes), lines, runs)

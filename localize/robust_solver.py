@@ -1,10 +1,11 @@
-"""The robust solve: Huber-weighted least squares of bearing lines inside the map, one
-compiled cvxpy problem (:class:`RobustSolver`)."""
+"""The robust solve: Huber-weighted least squares of bearing lines and soft half-planes
+inside the map, one compiled cvxpy problem (:class:`RobustSolver`)."""
 
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import replace
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -17,7 +18,7 @@ from geometry.observations import angular_spread
 
 from .estimate import Estimate, inside, verdict
 from .huber import huber_cost
-from .lines import BearingLine
+from .lines import BearingLine, HalfPlane
 from .map_constraint import Halfplanes, map_halfplanes, triangles
 from .ols import line_rows, well_posed
 from .sides import choose_sides
@@ -32,6 +33,9 @@ __all__ = ["RobustSolver"]
 
 _CONSTRAINTS = ("map", "hull", "box")
 _MAX_CACHED_MAPS = 64
+
+#: The scaled rows ``(G, g)`` of the half-planes of one solve: slack ``max(0, g − G·p)``.
+_Bounds = tuple[np.ndarray, np.ndarray]
 
 
 class RobustSolver:
@@ -61,6 +65,8 @@ class RobustSolver:
         Two of the lines must differ in direction by at least this much for a fix (5° by
         default): nearly parallel lines meet far from where either was measured,
         wherever noise puts the crossing.  0 disables.
+    max_halfplanes
+        Half-planes the compiled problem holds (more recompile, as for ``max_lines``).
 
     Raises
     ------
@@ -119,34 +125,56 @@ class RobustSolver:
     :func:`localize.sides.choose_sides`.  A fix also needs two of its lines (bearings or
     ranges) to differ in direction by ``min_angle_deg``.
 
-    The covariance is ``(AᵀWA)⁻¹`` over the lines used, from the weighted normal
-    equations at the solution, times :func:`localize.uncertainty.scale_factor` of their
-    standardized residuals.  Success follows the paper
-    (:func:`localize.estimate.verdict`).
+    Half-planes (:class:`localize.HalfPlane`, from profiles that rise to an end of their
+    run) enter the objective as soft linear inequalities: the term
+    ``huber(max(0, c_j − n_j·p)/σ_j, k)`` for each, nothing while the estimate lies in
+    the half-plane, a one-sided line beyond its boundary; conflicting evidence cannot
+    make the problem infeasible.  They do not take part in the outlier step.
+
+    The covariance is ``(AᵀWA)⁻¹`` over the lines used and the half-planes the estimate
+    violates, from the weighted normal equations at the solution, times
+    :func:`localize.uncertainty.scale_factor` of their standardized residuals.
+
+    A **fix** (``success``) needs two *significant* lines among those used: fitted
+    bearing lines (not weak lines, :attr:`localize.BearingLine.weak`, not range lines)
+    of different runs whose directions differ by ``min_angle_deg``; then the paper's
+    rule (:func:`localize.estimate.verdict`).  Without them the estimate, its
+    covariance and ellipse are still reported, with ``success=False`` and a reason
+    naming what was missing.
 
     Examples
     --------
-    Four lines through (2, 1) and one 3 m off, inside a 10 m square: the Huber loss
-    bounds the stray line's pull, and the rejection step drops it:
+    Four lines through (2, 1) (each from a run group of its own) and one 3 m off, inside
+    a 10 m square: the Huber loss bounds the stray line's pull, and the rejection step
+    drops it:
 
     >>> import math
     >>> from geometry import map_from_polygons
     >>> from localize import BearingLine, RobustSolver
-    >>> def line(point, phi, sigma=0.1):
-    ...     return BearingLine(point, phi, 1.0 / sigma**2, sigma, "r0", 0, "edge", "omni", 0.0)
-    >>> lines = [line((2.0, 0.0), math.pi / 2), line((0.0, 1.0), 0.0),
-    ...          line((1.0, 0.0), math.pi / 4), line((3.0, 0.0), 3 * math.pi / 4),
-    ...          line((0.0, 4.0), 0.0)]
+    >>> def line(point, phi, group, sigma=0.1):
+    ...     return BearingLine(point, phi, 1.0 / sigma**2, sigma, "r0", group, "edge",
+    ...                        "omni", 0.0)
+    >>> lines = [line((2.0, 0.0), math.pi / 2, 0), line((0.0, 1.0), 0.0, 1),
+    ...          line((1.0, 0.0), math.pi / 4, 2), line((3.0, 0.0), 3 * math.pi / 4, 3),
+    ...          line((0.0, 4.0), 0.0, 4)]
     >>> world = map_from_polygons([[0, 0], [10, 0], [10, 10], [0, 10]], source="square")
     >>> e = RobustSolver().solve(lines, world)
     >>> e.success, round(e.x, 6), round(e.y, 6), e.lines_used
     (True, 2.0, 1.0, 4)
+
+    A half-plane ``x >= 3`` (a profile rising towards larger x) pulls the estimate
+    across its boundary as far as the lines let it:
+
+    >>> from localize.lines import HalfPlane
+    >>> hp = HalfPlane((1.0, 0.0), 3.0, 0.01, "r1", 0, "edge", "omni")
+    >>> round(RobustSolver().solve(lines, world, [hp]).x, 2)
+    3.0
     """
 
     def __init__(self, max_lines: int = 32, *, huber_k: float = 1.5, reject_k: float = 4.0,
                  reweight_passes: int = 1, constraint: str = "map",
                  max_facets: int = 32, max_pieces: int = 256,
-                 min_angle_deg: float = 5.0) -> None:
+                 min_angle_deg: float = 5.0, max_halfplanes: int = 16) -> None:
         if constraint not in _CONSTRAINTS:
             raise InputError("RobustSolver", "constraint", "'map', 'hull' or 'box'",
                              describe(constraint))
@@ -167,20 +195,26 @@ class RobustSolver:
         self.max_pieces = int(max_pieces)
         self._halfplanes: dict[int, tuple[Any, np.ndarray, np.ndarray]] = {}
         self._pieces: dict[int, tuple[Any, list[Halfplanes] | None]] = {}
-        self._build(max(2, int(max_lines)))
+        self._build(max(2, int(max_lines)), max(1, int(max_halfplanes)))
 
     # ---------------------------------------------------------------- problem
 
-    def _build(self, n: int) -> None:
+    def _build(self, n: int, nh: int) -> None:
         import cvxpy as cp  # noqa: PLC0415 - slow to import: loaded by the first solver
 
         self.max_lines = n
+        self.max_halfplanes = nh
         self._p = cp.Variable(2)
         self._a = cp.Parameter((n, 2))
         self._b = cp.Parameter(n)
+        self._g_mat = cp.Parameter((nh, 2))
+        self._g_vec = cp.Parameter(nh)
         self._h_mat = cp.Parameter((self.max_facets, 2))
         self._h_vec = cp.Parameter(self.max_facets)
-        objective = cp.Minimize(cp.sum(cp.huber(self._a @ self._p - self._b, self.huber_k)))
+        # huber is increasing on the non-negative slack, so the hinge term stays convex.
+        slack = cp.pos(self._g_vec - self._g_mat @ self._p)
+        objective = cp.Minimize(cp.sum(cp.huber(self._a @ self._p - self._b, self.huber_k))
+                                + cp.sum(cp.huber(slack, self.huber_k)))
         self._problem = cp.Problem(objective, [self._h_mat @ self._p <= self._h_vec])
         if not self._problem.is_dcp(dpp=True):  # pragma: no cover - a construction bug
             raise RuntimeError("the robust problem is not DPP")
@@ -208,7 +242,7 @@ class RobustSolver:
         return hm, hv
 
     def _solve_once(self, a: np.ndarray, b: np.ndarray, w: np.ndarray,
-                    hm: np.ndarray, hv: np.ndarray) -> np.ndarray | None:
+                    hm: np.ndarray, hv: np.ndarray, bounds: _Bounds) -> np.ndarray | None:
         m = a.shape[0]
         sw = np.sqrt(w)
         am = np.zeros((self.max_lines, 2))
@@ -217,6 +251,13 @@ class RobustSolver:
         bm[:m] = b * sw
         self._a.value = am
         self._b.value = bm
+        k = bounds[0].shape[0]
+        gm = np.zeros((self.max_halfplanes, 2))
+        gv = np.zeros(self.max_halfplanes)
+        gm[:k] = bounds[0]
+        gv[:k] = bounds[1]
+        self._g_mat.value = gm
+        self._g_vec.value = gv
         self._h_mat.value = hm
         self._h_vec.value = hv
         try:
@@ -230,27 +271,37 @@ class RobustSolver:
     # ---------------------------------------------------------------- solve
 
     def solve(self, lines: Sequence[BearingLine],
-              world: Map | BaseGeometry | None = None) -> Estimate:
-        """Estimate the emitter position from ``lines``.
+              world: Map | BaseGeometry | None = None,
+              halfplanes: Sequence[HalfPlane] = ()) -> Estimate:
+        """Estimate the emitter position from ``lines`` and ``halfplanes``.
 
         Parameters
         ----------
         lines
             Bearing lines (:class:`localize.BearingLine` or anything with ``point``,
-            ``direction``, ``weight`` and optionally ``sigma_m`` and ``sigma_rad``).
-            Lines with a weight that is not a finite number > 0 are ignored.
+            ``direction``, ``weight`` and optionally ``sigma_m``, ``sigma_rad``,
+            ``kind``, ``weak``).  Lines with a weight that is not a finite number > 0
+            are ignored.
         world
             The map (:class:`geometry.Map`, or any shapely polygon as the free space), or
             None for no constraint and no inside test.
+        halfplanes
+            Soft half-planes (:class:`localize.HalfPlane`); those whose ``sigma_m`` is not
+            a finite number > 0 are ignored.
 
         Returns
         -------
         Estimate
             Never raises for a valid input: fewer than two lines, parallel lines or a
-            solver failure give ``success=False`` with a reason.
+            solver failure give ``success=False`` with a reason, and so does an estimate
+            without two significant lines (see the class Notes), which keeps its point
+            and covariance.
         """
         lines = [ln for ln in lines
                  if math.isfinite(float(ln.weight)) and float(ln.weight) > 0.0]
+        halfplanes = [hp for hp in halfplanes
+                      if math.isfinite(float(hp.sigma_m)) and float(hp.sigma_m) > 0.0
+                      and math.isfinite(float(hp.offset))]
         if any(getattr(ln, "mirror", None) is not None for ln in lines):
             lines = choose_sides(lines, world, huber_k=self.huber_k)
         ranged = np.array([getattr(ln, "kind", "") == "range" for ln in lines], dtype=bool)
@@ -259,8 +310,9 @@ class RobustSolver:
         if bearings < 2:
             return Estimate(False, None, None, bearings,
                             reason=f"{bearings} line(s); at least 2 needed")
-        if m > self.max_lines:
-            self._build(1 << (m - 1).bit_length())
+        if m > self.max_lines or len(halfplanes) > self.max_halfplanes:
+            self._build(max(self.max_lines, 1 << (m - 1).bit_length()),
+                        max(self.max_halfplanes, 1 << max(len(halfplanes) - 1, 0).bit_length()))
         origin = np.mean([[float(ln.point[0]), float(ln.point[1])] for ln in lines], axis=0)
         a, b = line_rows(lines, tuple(origin))
         w = np.array([float(ln.weight) for ln in lines])
@@ -272,17 +324,40 @@ class RobustSolver:
                 f"no two lines differ in direction by {math.degrees(self.min_angle):g} "
                 "degrees or more (the crossing is not determined)"))
         hm, hv = self._constraint_rows(world, origin)
-        q = self._solve_once(a, b, w, hm, hv)
+        bounds = _bound_rows(halfplanes, origin)
+        q = self._solve_once(a, b, w, hm, hv, bounds)
         if q is None:
             return Estimate(False, None, None, m, reason="solver failed")
-        q, w = self._reweighted(lines, a, b, w, hm, hv, origin, q)
-        q, active = self._without_outliers(a, b, w, hm, hv, q)
-        return self._estimate(a[active], b[active], w[active], int((active & ~ranged).sum()),
-                              world, origin, q)
+        q, w = self._reweighted(lines, a, b, w, hm, hv, bounds, origin, q)
+        q, active = self._without_outliers(a, b, w, hm, hv, bounds, q)
+        est = self._estimate(a[active], b[active], w[active], bounds,
+                             int((active & ~ranged).sum()), world, origin, q)
+        if not est.success:
+            return est
+        used = [ln for ln, on in zip(lines, active) if on]
+        missing = self._missing_fix(used, len(halfplanes))
+        if missing is None:
+            return est
+        return replace(est, success=False, reason=missing)
+
+    def _missing_fix(self, used: list[BearingLine], n_halfplanes: int) -> str | None:
+        """Why the lines used do not make a fix (None when two significant lines do)."""
+        sig = [ln for ln in used if getattr(ln, "kind", "") != "range"
+               and not getattr(ln, "weak", False)]
+        for i, li in enumerate(sig):
+            for lj in sig[i + 1:]:
+                if _run(li) != _run(lj) and _angle(li, lj) >= self.min_angle:
+                    return None
+        weak = sum(bool(getattr(ln, "weak", False)) for ln in used)
+        ranges = sum(getattr(ln, "kind", "") == "range" for ln in used)
+        return (f"{len(sig)} significant line(s) (fitted bearing lines of different runs "
+                f"{math.degrees(self.min_angle):g} degrees or more apart); at least 2 "
+                f"needed for a fix; the estimate rests on {weak} weak line(s), "
+                f"{ranges} range line(s) and {n_halfplanes} half-plane(s) besides")
 
     def _reweighted(self, lines: list[BearingLine], a: np.ndarray, b: np.ndarray,
-                    w: np.ndarray, hm: np.ndarray, hv: np.ndarray, origin: np.ndarray,
-                    q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+                    w: np.ndarray, hm: np.ndarray, hv: np.ndarray, bounds: _Bounds,
+                    origin: np.ndarray, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Step (1): re-weight the angular lines with their distance to the estimate and
         re-solve; the estimate and the weights."""
         s_m = np.array([float(getattr(ln, "sigma_m", math.nan)) for ln in lines])
@@ -299,14 +374,14 @@ class RobustSolver:
             if np.allclose(w_new, w, rtol=1e-3, atol=0.0):
                 break
             w = w_new
-            q_new = self._solve_once(a, b, w, hm, hv)
+            q_new = self._solve_once(a, b, w, hm, hv, bounds)
             if q_new is None:
                 break
             q = q_new
         return q, w
 
     def _without_outliers(self, a: np.ndarray, b: np.ndarray, w: np.ndarray,
-                          hm: np.ndarray, hv: np.ndarray, q: np.ndarray
+                          hm: np.ndarray, hv: np.ndarray, bounds: _Bounds, q: np.ndarray
                           ) -> tuple[np.ndarray, np.ndarray]:
         """Step (2): drop gross outliers and re-solve once; the estimate and the mask of
         the lines kept."""
@@ -318,36 +393,42 @@ class RobustSolver:
             out = np.abs(z) > self.reject_k * max(1.0, scale)
             keep = ~out
             if out.any() and keep.sum() >= 2 and well_posed(a[keep].T @ (w[keep, None] * a[keep])):
-                q_new = self._solve_once(a[keep], b[keep], w[keep], hm, hv)
+                q_new = self._solve_once(a[keep], b[keep], w[keep], hm, hv, bounds)
                 if q_new is not None:
                     q, active = q_new, keep
         return q, active
 
-    def _covariance(self, normal: np.ndarray, z: np.ndarray) -> np.ndarray | None:
+    def _covariance(self, a: np.ndarray, b: np.ndarray, w: np.ndarray, bounds: _Bounds,
+                    q: np.ndarray) -> np.ndarray | None:
+        """``(AᵀWA)⁻¹`` of the lines and the violated half-planes at ``q``, scaled."""
+        z = np.sqrt(w) * (a @ q - b)
+        normal = a.T @ (w[:, None] * a)
+        slack = bounds[1] - bounds[0] @ q
+        hit = slack > 0
+        if hit.any():
+            normal = normal + bounds[0][hit].T @ bounds[0][hit]
+            z = np.concatenate([z, slack[hit]])
         if not well_posed(normal):
             return None
         cov = np.linalg.inv(normal) * scale_factor(z, self.huber_k)
         return 0.5 * (cov + cov.T)
 
-    def _estimate(self, a: np.ndarray, b: np.ndarray, w: np.ndarray, used: int,
-                  world: Map | BaseGeometry | None, origin: np.ndarray, q: np.ndarray
-                  ) -> Estimate:
-        """The estimate from the lines used (rows ``a, b``, weights ``w``): kept inside
-        the map with ``constraint="map"``, its covariance, and the paper's verdict."""
-        z = np.sqrt(w) * (a @ q - b)
-        normal = a.T @ (w[:, None] * a)
-        cov = self._covariance(normal, z)
+    def _estimate(self, a: np.ndarray, b: np.ndarray, w: np.ndarray, bounds: _Bounds,
+                  used: int, world: Map | BaseGeometry | None, origin: np.ndarray,
+                  q: np.ndarray) -> Estimate:
+        """The estimate from the lines used (rows ``a, b``, weights ``w``) and the
+        half-planes: kept inside the map with ``constraint="map"``, its covariance, and
+        the paper's verdict."""
         x, y = float(q[0] + origin[0]), float(q[1] + origin[1])
         if world is not None and self.constraint == "map" and not inside(world, x, y):
-            q = self._inside_pieces(a, b, w, world, origin, q)
+            q = self._inside_pieces(a, b, w, bounds, world, origin, q)
             x, y = float(q[0] + origin[0]), float(q[1] + origin[1])
-            z = np.sqrt(w) * (a @ q - b)
-            cov = self._covariance(normal, z)
+        cov = self._covariance(a, b, w, bounds, q)
         ell, cep = summaries(cov)
         ok, why = verdict(world, x, y, used)
         return Estimate(ok, x, y, used, cov, ell, cep, why)
 
-    def _inside_pieces(self, a: np.ndarray, b: np.ndarray, w: np.ndarray,
+    def _inside_pieces(self, a: np.ndarray, b: np.ndarray, w: np.ndarray, bounds: _Bounds,
                        world: Map | BaseGeometry, origin: np.ndarray, q: np.ndarray
                        ) -> np.ndarray:
         """The constrained optimum over M itself: the best of the optima over the triangles
@@ -369,10 +450,35 @@ class RobustSolver:
             hv = np.ones(self.max_facets)
             hm[:3] = nrm
             hv[:3] = off - nrm @ origin
-            qt = self._solve_once(a, b, w, hm, hv)
+            qt = self._solve_once(a, b, w, hm, hv, bounds)
             if qt is None:
                 continue
-            f = float(huber_cost(np.sqrt(w) * (a @ qt - b), self.huber_k))
+            f = (float(huber_cost(np.sqrt(w) * (a @ qt - b), self.huber_k))
+                 + float(huber_cost(np.maximum(bounds[1] - bounds[0] @ qt, 0.0),
+                                    self.huber_k)))
             if f < best_f:
                 best, best_f = qt, f
         return best
+
+
+def _bound_rows(halfplanes: Sequence[HalfPlane], origin: np.ndarray) -> _Bounds:
+    """The half-planes as scaled rows about ``origin``: slack ``max(0, g − G·q)`` in
+    units of each one's ``sigma_m``, ``q`` the centred position."""
+    if not halfplanes:
+        return np.empty((0, 2)), np.empty(0)
+    nrm = np.array([[float(hp.normal[0]), float(hp.normal[1])] for hp in halfplanes])
+    sig = np.array([float(hp.sigma_m) for hp in halfplanes])
+    off = np.array([float(hp.offset) for hp in halfplanes]) - nrm @ origin
+    return nrm / sig[:, None], off / sig
+
+
+def _run(line: BearingLine) -> tuple[str, int, str, str]:
+    """The run group a line comes from."""
+    return (str(getattr(line, "robot", "")), int(getattr(line, "group", -1)),
+            str(getattr(line, "kind", "")), str(getattr(line, "antenna", "")))
+
+
+def _angle(a: BearingLine, b: BearingLine) -> float:
+    """The angle between two lines' directions, in [0, π/2]."""
+    d = abs(float(a.direction) - float(b.direction)) % math.pi
+    return min(d, math.pi - d)

@@ -31,11 +31,12 @@ def spread(lines: Sequence[BearingLine]) -> bool:
 
 def weaken(line: BearingLine, floor: float) -> BearingLine:
     """The weak version of a paper line: :data:`WEAK_SIGMA_M` across an edge line;
-    :data:`WEAK_SIGMA_RAD` in angle for a turn line, weighted at 10 m with ``floor``."""
+    :data:`WEAK_SIGMA_RAD` in angle for a turn line, weighted at 10 m with ``floor``;
+    marked ``weak`` (it never counts towards a fix)."""
     if line.kind == "turn":
         sigma = math.hypot(floor, 10.0 * WEAK_SIGMA_RAD)
         return BearingLine(line.point, line.direction, 1.0 / sigma**2, floor, line.robot,
-                           line.group, line.kind, line.antenna, WEAK_SIGMA_RAD)
+                           line.group, line.kind, line.antenna, WEAK_SIGMA_RAD, weak=True)
     s = WEAK_SIGMA_M["omni" if is_omni(line.antenna) else "directional"]
     return BearingLine(line.point, line.direction, 1.0 / s**2, s, line.robot, line.group,
-                       line.kind, line.antenna, 0.0)
+                       line.kind, line.antenna, 0.0, weak=True)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -16,10 +17,17 @@ BOX = map_from_polygons([[0, 0], [10, 0], [10, 8], [0, 8]], source="box")
 L_SHAPE = map_from_polygons([[0, 0], [10, 0], [10, 3], [3, 3], [3, 10], [0, 10]], source="L")
 
 
-def line(point, phi, weight=1.0, *, sigma_rad=0.0, kind="edge") -> BearingLine:
+_GROUPS = itertools.count()
+
+
+def line(point, phi, weight=1.0, *, sigma_rad=0.0, kind="edge", group=None,
+         weak=False) -> BearingLine:
+    """A line of robot r0; each call a run group of its own unless ``group`` is given
+    (a fix needs two significant lines of different runs)."""
     sigma = 1.0 / math.sqrt(weight)
+    g = next(_GROUPS) if group is None else group
     return BearingLine((float(point[0]), float(point[1])), float(phi), float(weight), sigma,
-                       "r0", 0, kind, "omni", sigma_rad)
+                       "r0", g, kind, "omni", sigma_rad, weak=weak)
 
 
 def lines_through(truth, n, rng, *, sigma=None, weight=1.0, spread=5.0):

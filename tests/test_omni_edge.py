@@ -78,3 +78,41 @@ def test_pure_noise_profiles_give_few_spurious_lines() -> None:
         else:
             assert fit.reason.startswith(("flat profile", "peak outside", "no significant"))
     assert lines <= 5
+
+
+@pytest.mark.parametrize("emitter,normal,offset", [((12.0, 2.0), (1.0, 0.0), 10.0),
+                                                    ((-2.0, -2.0), (-1.0, 0.0), 0.0)])
+def test_rising_profile_gives_the_half_plane_beyond_its_end(emitter, normal, offset) -> None:
+    """A profile rising to one end of the run: no line, the half-plane beyond that end
+    (boundary at the end: the fitted foot lies far beyond it, margin 0)."""
+    log, runs = edge_log((0, 0), (10, 0), emitter)
+    (fit,) = fit_peaks(log, runs)
+    assert fit.line is None and fit.reason == "peak outside the run"
+    hp = fit.halfplane
+    assert hp is not None and (hp.robot, hp.group, hp.kind) == ("r0", 0, "edge")
+    assert np.allclose(hp.normal, normal, atol=1e-9)
+    assert abs(hp.offset - offset) <= 1e-6
+    assert hp.slack(emitter) == 0.0 and hp.slack((5.0, 0.0)) >= 5.0 - 1e-6
+    assert 0.0 < hp.sigma_m <= 0.2
+
+
+def test_half_plane_margin_follows_the_fit_and_holds_the_truth() -> None:
+    """With noise the boundary moves back into the run by max(0, 2·se − excess); the
+    emitter lies in every half-plane, and an interior peak gives none."""
+    rng = np.random.default_rng(5)
+    emitter = (11.0, 4.0)
+    margins = []
+    for _ in range(20):
+        log, runs = edge_log((0, 0), (10, 0), emitter, noise=0.5, rng=rng)
+        (fit,) = fit_peaks(log, runs)
+        if fit.halfplane is None:
+            continue
+        hp = fit.halfplane
+        excess = fit.peak - 5.0  # s is measured from the mean pose, the run's middle
+        margin = max(0.0, 2.0 * fit.peak_se - excess)
+        assert abs(hp.offset - (10.0 - margin)) <= 1e-6
+        assert hp.slack(emitter) == 0.0
+        margins.append(margin)
+    assert len(margins) >= 10 and max(margins) > 0.0
+    log, runs = edge_log((0, 0), (10, 0), (4.0, 3.0), noise=0.5, rng=rng)
+    assert fit_peaks(log, runs)[0].halfplane is None

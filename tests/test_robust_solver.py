@@ -3,6 +3,7 @@ rejection, re-weighting, and what counts towards a fix."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 
@@ -11,6 +12,7 @@ import pytest
 import shapely
 
 from localize import BearingLine, RobustSolver, line_rows, paper_solve
+from localize.lines import HalfPlane
 
 from _lines import BOX, L_SHAPE, SOLVER_TOL, dist, line, lines_through
 from _profiles import bearing, range_line
@@ -154,6 +156,59 @@ def test_nearly_parallel_bearings_give_no_fix() -> None:
     b = bearing((0.0, 1.0), math.radians(3.0), 0.1)
     est = RobustSolver().solve([a, b])
     assert not est.success and "differ in direction" in est.reason
-    assert RobustSolver(min_angle_deg=0.0).solve([a, b]).success
+    assert RobustSolver(min_angle_deg=0.0).solve([a, dataclasses.replace(b, group=2)]).success
     with pytest.raises(ValueError, match="min_angle_deg"):
         RobustSolver(min_angle_deg=90.0)
+
+
+def _hp(normal, offset, sigma=0.05):
+    return HalfPlane((float(normal[0]), float(normal[1])), float(offset), sigma, "r9", 0,
+                     "edge", "omni")
+
+
+def test_a_half_plane_pushes_the_estimate_across_its_boundary() -> None:
+    # Two loose lines (σ = 1 m) cross at (2, 1); a sharp half-plane x >= 4 moves the
+    # estimate to its boundary, one it already satisfies changes nothing.
+    lines = [line((2.0, 0.0), math.pi / 2), line((0.0, 1.0), 0.0)]
+    free = RobustSolver().solve(lines, BOX)
+    assert abs(free.x - 2.0) <= SOLVER_TOL and abs(free.y - 1.0) <= SOLVER_TOL
+    pushed = RobustSolver().solve(lines, BOX, [_hp((1.0, 0.0), 4.0)])
+    assert pushed.success and 3.9 <= pushed.x <= 4.0 + SOLVER_TOL
+    assert abs(pushed.y - 1.0) <= 1e-3
+    idle = RobustSolver().solve(lines, BOX, [_hp((1.0, 0.0), 0.5)])
+    assert abs(idle.x - 2.0) <= 1e-6 and abs(idle.y - 1.0) <= 1e-6
+    # Contradicting half-planes (x >= 6 and x <= 0) cannot make the problem infeasible.
+    both = RobustSolver().solve(lines, BOX, [_hp((1.0, 0.0), 6.0), _hp((-1.0, 0.0), 0.0)])
+    assert both.x is not None and 0.0 <= both.x <= 6.0
+
+
+def test_weak_lines_alone_give_no_fix_but_an_estimate() -> None:
+    truth = (3.3, -1.7)
+    lines = [dataclasses.replace(ln, weak=True)
+             for ln in lines_through(truth, 6, np.random.default_rng(4))]
+    e = RobustSolver().solve(lines)
+    assert not e.success and "0 significant line(s)" in e.reason and "6 weak" in e.reason
+    assert dist(e, truth) <= SOLVER_TOL and e.covariance is not None
+    assert e.lines_used == 6
+    # One fitted line and its range line (one run) are not two significant lines.
+    fitted = line((3.3, 0.0), math.pi / 2, group=1)
+    rng_line = line((0.0, -1.7), 0.0, kind="range", group=1)
+    one = RobustSolver().solve([fitted, rng_line] + lines[:2])
+    assert not one.success and "1 significant line(s)" in one.reason
+    # Two fitted lines of different runs make the fix.
+    two = RobustSolver().solve([fitted, line((0.0, -1.7), 0.3, group=2)] + lines[:2])
+    assert two.success and two.reason == "ok"
+
+
+def test_half_plane_solves_are_deterministic() -> None:
+    lines = lines_through((3.3, -1.7), 6, np.random.default_rng(8), sigma=0.3)
+    hps = [_hp((1.0, 0.0), 3.6, 0.1), _hp((0.0, -1.0), 1.9, 0.2)]
+    reused = RobustSolver()
+    first = reused.solve(lines, BOX, hps)
+    reused.solve(lines[:3], None)  # something else in between
+    again = reused.solve(lines, BOX, hps)
+    fresh = RobustSolver().solve(lines, BOX, hps)
+    for e in (again, fresh):
+        assert (e.x, e.y, e.success, e.reason) == (first.x, first.y, first.success,
+                                                   first.reason)
+        assert np.array_equal(e.covariance, first.covariance)
