@@ -67,6 +67,10 @@ class RobustSolver:
         wherever noise puts the crossing.  0 disables.
     max_halfplanes
         Half-planes the compiled problem holds (more recompile, as for ``max_lines``).
+    range_fix
+        Whether a fitted bearing line and a range line whose side is settled (the range
+        line of the same edge fit included) also make a fix together; by default
+        (False) only two fitted bearing lines of different runs do.
 
     Raises
     ------
@@ -120,10 +124,10 @@ class RobustSolver:
     eight weight-1 lines); the rejection step removes it.
 
     Range lines (``kind == "range"``) enter the rows like any line but do not count as
-    bearing lines (``lines_used`` and the paper's "two lines" count only bearings); one
-    whose side is open (a ``mirror`` anchor) is resolved first by
-    :func:`localize.sides.choose_sides`.  A fix also needs two of its lines (bearings or
-    ranges) to differ in direction by ``min_angle_deg``.
+    bearing lines (``lines_used`` counts only bearings); one whose side is open (a
+    ``mirror`` anchor) is resolved first by :func:`localize.sides.choose_sides`, with
+    the half-planes.  A solve needs one bearing line and two lines in all, two of them
+    differing in direction by ``min_angle_deg``.
 
     Half-planes (:class:`localize.HalfPlane`, from profiles that rise to an end of their
     run) enter the objective as soft linear inequalities: the term
@@ -135,12 +139,14 @@ class RobustSolver:
     violates, from the weighted normal equations at the solution, times
     :func:`localize.uncertainty.scale_factor` of their standardized residuals.
 
-    A **fix** (``success``) needs two *significant* lines among those used: fitted
-    bearing lines (not weak lines, :attr:`localize.BearingLine.weak`, not range lines)
-    of different runs whose directions differ by ``min_angle_deg``; then the paper's
-    rule (:func:`localize.estimate.verdict`).  Without them the estimate, its
-    covariance and ellipse are still reported, with ``success=False`` and a reason
-    naming what was missing.
+    A **fix** (``success``) needs two *significant* lines among those used whose
+    directions differ by ``min_angle_deg``: two fitted bearing lines (not weak lines,
+    :attr:`localize.BearingLine.weak`) of different runs, or, with ``range_fix``, a
+    fitted bearing line and a range line (its side settled, by the log's levels or by
+    :func:`localize.sides.choose_sides`); and the estimate inside the map
+    (:func:`localize.estimate.inside`).  Without them the estimate, its covariance and
+    ellipse are still reported, with ``success=False`` and a reason naming what was
+    missing.  ``lines_used`` counts the bearing lines used, weak ones included.
 
     Examples
     --------
@@ -174,7 +180,8 @@ class RobustSolver:
     def __init__(self, max_lines: int = 32, *, huber_k: float = 1.5, reject_k: float = 4.0,
                  reweight_passes: int = 1, constraint: str = "map",
                  max_facets: int = 32, max_pieces: int = 256,
-                 min_angle_deg: float = 5.0, max_halfplanes: int = 16) -> None:
+                 min_angle_deg: float = 5.0, max_halfplanes: int = 16,
+                 range_fix: bool = False) -> None:
         if constraint not in _CONSTRAINTS:
             raise InputError("RobustSolver", "constraint", "'map', 'hull' or 'box'",
                              describe(constraint))
@@ -186,6 +193,10 @@ class RobustSolver:
         if not (0.0 <= min_angle_deg < 90.0):
             raise InputError("RobustSolver", "min_angle_deg", "a number in [0, 90)",
                              describe(min_angle_deg))
+        if not isinstance(range_fix, (bool, np.bool_)):
+            raise InputError("RobustSolver", "range_fix", "True or False",
+                             describe(range_fix))
+        self.range_fix = bool(range_fix)
         self.min_angle = math.radians(float(min_angle_deg))
         self.huber_k = float(huber_k)
         self.reject_k = float(reject_k)
@@ -303,11 +314,11 @@ class RobustSolver:
                       if math.isfinite(float(hp.sigma_m)) and float(hp.sigma_m) > 0.0
                       and math.isfinite(float(hp.offset))]
         if any(getattr(ln, "mirror", None) is not None for ln in lines):
-            lines = choose_sides(lines, world, huber_k=self.huber_k)
+            lines = choose_sides(lines, world, huber_k=self.huber_k, halfplanes=halfplanes)
         ranged = np.array([getattr(ln, "kind", "") == "range" for ln in lines], dtype=bool)
         m = len(lines)
         bearings = m - int(ranged.sum())
-        if bearings < 2:
+        if m < 2 or bearings < 1:
             return Estimate(False, None, None, bearings,
                             reason=f"{bearings} line(s); at least 2 needed")
         if m > self.max_lines or len(halfplanes) > self.max_halfplanes:
@@ -332,28 +343,36 @@ class RobustSolver:
         q, active = self._without_outliers(a, b, w, hm, hv, bounds, q)
         est = self._estimate(a[active], b[active], w[active], bounds,
                              int((active & ~ranged).sum()), world, origin, q)
-        if not est.success:
+        if est.x is None or est.y is None:  # pragma: no cover - _estimate always sets them
             return est
-        used = [ln for ln, on in zip(lines, active) if on]
-        missing = self._missing_fix(used, len(halfplanes))
-        if missing is None:
-            return est
-        return replace(est, success=False, reason=missing)
+        missing = self._missing_fix([ln for ln, on in zip(lines, active) if on],
+                                    len(halfplanes))
+        if missing is None and not inside(world, est.x, est.y):
+            missing = "estimate outside the map"
+        return replace(est, success=missing is None, reason=missing or "ok")
 
     def _missing_fix(self, used: list[BearingLine], n_halfplanes: int) -> str | None:
         """Why the lines used do not make a fix (None when two significant lines do)."""
-        sig = [ln for ln in used if getattr(ln, "kind", "") != "range"
-               and not getattr(ln, "weak", False)]
+        sig = [ln for ln in used if not getattr(ln, "weak", False)]
+        bearing = [getattr(ln, "kind", "") != "range" for ln in sig]
         for i, li in enumerate(sig):
-            for lj in sig[i + 1:]:
-                if _run(li) != _run(lj) and _angle(li, lj) >= self.min_angle:
+            for j in range(i + 1, len(sig)):
+                if not (bearing[i] or bearing[j]) or _angle(li, sig[j]) < self.min_angle:
+                    continue
+                if bearing[i] and bearing[j]:
+                    if _run(li) != _run(sig[j]):
+                        return None
+                elif self.range_fix:
                     return None
         weak = sum(bool(getattr(ln, "weak", False)) for ln in used)
-        ranges = sum(getattr(ln, "kind", "") == "range" for ln in used)
-        return (f"{len(sig)} significant line(s) (fitted bearing lines of different runs "
-                f"{math.degrees(self.min_angle):g} degrees or more apart); at least 2 "
-                f"needed for a fix; the estimate rests on {weak} weak line(s), "
-                f"{ranges} range line(s) and {n_halfplanes} half-plane(s) besides")
+        ranges = sum(not b for b in bearing)
+        what = "fitted bearing lines of different runs"
+        if self.range_fix:
+            what = "fitted bearing lines of different runs, or one and a range line"
+        return (f"{sum(bearing)} significant bearing line(s) ({what}, "
+                f"{math.degrees(self.min_angle):g} degrees or more apart, needed for a "
+                f"fix); the estimate rests on {weak} weak line(s), {ranges} range "
+                f"line(s) and {n_halfplanes} half-plane(s) besides")
 
     def _reweighted(self, lines: list[BearingLine], a: np.ndarray, b: np.ndarray,
                     w: np.ndarray, hm: np.ndarray, hv: np.ndarray, bounds: _Bounds,

@@ -73,7 +73,7 @@ def test_a_log_whose_only_lines_are_weak_gives_no_fix() -> None:
         lines, halfplanes = robust_evidence(log, runs, weak=True, ranges=True)
         assert len(lines) == 2 and all(ln.weak for ln in lines)
         est = RobustSolver().solve(lines, None, halfplanes)
-        assert not est.success and "0 significant line(s)" in est.reason
+        assert not est.success and "0 significant bearing line(s)" in est.reason
         assert "2 weak line(s)" in est.reason
         assert est.x is not None and est.covariance is not None
 
