@@ -76,7 +76,7 @@ def _peak_options(noise_db: float, gain_dbi: float, shadowing_db: float,
 def localize(log: RssLog, *, world: Map | BaseGeometry | None = None,
              plan: PlanFile | None = None, estimator: str = "robust",
              solver: RobustSolver | None = None, gain_dbi: float | None = None,
-             noise_db: float = 0.5, weak: bool | str = True, ranges: bool = True,
+             noise_db: float = 0.5, weak: bool | str = False, ranges: bool = True,
              shadowing_db: float = 0.0, shadowing_corr_m: float = 5.0,
              level_drop_db: float = 10.0) -> Located:
     """Estimate the emitter position from one validated log.
@@ -106,9 +106,13 @@ def localize(log: RssLog, *, world: Map | BaseGeometry | None = None,
     weak
         Fall back on the paper's raw-maximum lines, with a large standard deviation, for
         the groups the robust fit rejected when the fitted lines alone do not hold two
-        independent directions (:func:`localize.robust_lines`).
+        independent directions (:func:`localize.robust_lines`).  Off by default: such
+        lines are biased towards the end of a rising profile, and never count towards a
+        fix (``docs/notes-localize.md``, Weak lines).
     ranges
         Also use the range lines of the robust edge fits (:func:`localize.robust_lines`).
+        The robust solve also gets the half-planes of the profiles that rise to an end of
+        their run (:func:`localize.peaks.robust_evidence`).
     shadowing_db, shadowing_corr_m
         Expected shadowing of the environment (robust fits, :class:`localize.PeakOptions`):
         0 dB, the default, assumes none.
