@@ -19,7 +19,7 @@ from geometry.errors import describe
 from .directional_edge import fit_directional_edge
 from .directional_turn import fit_directional_turn
 from .fitting import PRIOR_DOF
-from .groups import run_groups
+from .groups import is_omni, run_groups
 from .level_check import LEVEL_MARK, level_check
 from .lines import BearingLine, HalfPlane, PeakFit
 from .logs import RssLog
@@ -156,8 +156,10 @@ def robust_evidence(log: RssLog, runs: Sequence[Run], options: PeakOptions = Pea
     lines : list of BearingLine
         As :func:`robust_lines` returns them.
     halfplanes : list of HalfPlane
-        One per edge group whose profile rises to an end of its run
-        (:func:`localize.fitting.edge_bound`), in order of first appearance.
+        One per omni edge group whose profile rises to an end of its run
+        (:func:`localize.fitting.edge_bound`), in order of first appearance; the
+        directional edge fits' half-planes (:attr:`localize.PeakFit.halfplane`) are not
+        used.
 
     Raises
     ------
@@ -203,4 +205,8 @@ def _evidence(log: RssLog, runs: Sequence[Run], options: PeakOptions, weak: bool
     if ranges:
         levels = OmniLevels(log, options.noise_db)
         lines.extend(r for f in fits if (r := range_line(f, levels)) is not None)
-    return lines, [f.halfplane for f in fits if f.halfplane is not None]
+    # Directional half-planes are left out: under hard conditions (sidelobes, shadowing,
+    # −85 dBm) they cost the directional square scenario 8 points of fixes within 2 m
+    # (docs/notes-localize.md, Half-planes); the fits still report them.
+    return lines, [f.halfplane for f in fits
+                   if f.halfplane is not None and is_omni(f.antenna)]
