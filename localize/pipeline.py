@@ -6,7 +6,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
@@ -15,12 +15,13 @@ from geometry.errors import describe
 from geometry.planfile import PlanFile
 from geometry.sensing import DEFAULT_DIRECTIONAL_GAIN_DBI
 
+from .agreement import agree
 from .estimate import Estimate
-from .lines import BearingLine
+from .lines import BearingLine, HalfPlane
 from .logs import RssLog
 from .ols import paper_estimate
 from .options import PeakOptions
-from .peaks import paper_lines, robust_lines
+from .peaks import paper_lines, robust_evidence
 from .posterior import posterior
 from .readings_model import ModelOptions
 from .robust_solver import RobustSolver
@@ -32,6 +33,8 @@ if TYPE_CHECKING:  # annotations only
     from geometry import Map
 
 __all__ = ["ESTIMATORS", "Located", "localize", "infer_gain_dbi", "with_region"]
+
+_Evidence = TypeVar("_Evidence", BearingLine, HalfPlane)
 
 #: Estimator names :func:`localize` accepts.
 ESTIMATORS = ("paper", "robust")
@@ -82,7 +85,7 @@ def _peak_options(noise_db: float, gain_dbi: float, shadowing_db: float,
 def localize(logs: RssLog | Sequence[RssLog], *, world: Map | BaseGeometry | None = None,
              plan: PlanFile | None = None, estimator: str = "robust",
              solver: RobustSolver | None = None, gain_dbi: float | None = None,
-             noise_db: float = 0.5, weak: bool | str = True, ranges: bool = True,
+             noise_db: float = 0.5, weak: bool | str = False, ranges: bool = True,
              shadowing_db: float = 0.0, shadowing_corr_m: float = 5.0,
              level_drop_db: float = 10.0, region: bool = True) -> Located:
     """Estimate the emitter position from one validated log, or from several logs of the
@@ -118,9 +121,13 @@ def localize(logs: RssLog | Sequence[RssLog], *, world: Map | BaseGeometry | Non
     weak
         Fall back on the paper's raw-maximum lines, with a large standard deviation, for
         the groups the robust fit rejected when the fitted lines alone do not hold two
-        independent directions (:func:`localize.robust_lines`).
+        independent directions (:func:`localize.robust_lines`).  Off by default: such
+        lines are biased towards the end of a rising profile, and never count towards a
+        fix (``docs/notes-localize.md``, Weak lines).
     ranges
         Also use the range lines of the robust edge fits (:func:`localize.robust_lines`).
+        The robust solve also gets the half-planes of the profiles that rise to an end of
+        their run (:func:`localize.peaks.robust_evidence`).
     shadowing_db, shadowing_corr_m
         Expected shadowing of the environment (robust fits, :class:`localize.PeakOptions`):
         0 dB, the default, assumes none.
@@ -183,19 +190,21 @@ def localize(logs: RssLog | Sequence[RssLog], *, world: Map | BaseGeometry | Non
     if estimator == "paper":
         lines = _distinct([paper_lines(log, rs) for log, rs in zip(group, runs_of)], many)
         return Located(paper_estimate(lines, world), lines, runs)
-    lines = _distinct([robust_lines(log, rs, options, weak=weak, ranges=ranges)
-                       for log, rs in zip(group, runs_of)], many)
+    evidence = [robust_evidence(log, rs, options, weak=weak, ranges=ranges)
+                for log, rs in zip(group, runs_of)]
+    lines = _distinct([ev[0] for ev in evidence], many)
+    halfplanes = _distinct([ev[1] for ev in evidence], many)
     if solver is None:
         solver = RobustSolver()
-    estimate = solver.solve(lines, world)
+    estimate = solver.solve(lines, world, halfplanes)
     if region:
         estimate = with_region(estimate, group, world, _model_options(options))
     return Located(estimate, lines, runs)
 
 
-def _distinct(per_log: list[list[BearingLine]], many: bool) -> list[BearingLine]:
-    """The lines of all logs; with several logs each robot id gets its log's index, so
-    robots of different logs stay distinct."""
+def _distinct(per_log: list[list[_Evidence]], many: bool) -> list[_Evidence]:
+    """The lines (or half-planes) of all logs; with several logs each robot id gets its
+    log's index, so robots of different logs stay distinct."""
     if not many:
         return per_log[0]
     return [replace(ln, robot=f"{k}/{ln.robot}") for k, lines in enumerate(per_log)
@@ -211,9 +220,8 @@ def _model_options(options: PeakOptions) -> ModelOptions:
 
 def with_region(estimate: Estimate, logs: Sequence[RssLog], world: Map | BaseGeometry | None,
                 options: ModelOptions) -> Estimate:
-    """``estimate`` with the posterior's credible region and point attached
-    (:func:`localize.posterior.posterior`, seeded at the estimate's point)."""
+    """``estimate`` with the posterior of the readings attached and made to agree with it
+    (:func:`localize.posterior.posterior`, seeded at the estimate's point;
+    :func:`localize.agreement.agree`)."""
     seeds = None if estimate.x is None else np.array([[estimate.x, estimate.y]])
-    post = posterior(logs, world, options=options, seeds=seeds)
-    return replace(estimate, region=post.region, region_area_m2=post.region_area_m2,
-                   posterior=post.summary())
+    return agree(estimate, posterior(logs, world, options=options, seeds=seeds))

@@ -49,7 +49,8 @@ _EXCESS = 1.25
 _N_STARTS = 4  # local searches from the densest cells of the first grid
 _CLIMB_ROUNDS = 40
 _CLIMB_STOP_M = 5e-3
-_ANCHOR_CELL_M = 0.02  # residuals this much above the model's variance call for more shadowing
+_ANCHOR_CELL_M = 0.02
+_MAX_CELLS = 40_000  # a bound on memory and time, far above what a log needs  # residuals this much above the model's variance call for more shadowing
 
 
 @dataclass(frozen=True, eq=False)
@@ -230,7 +231,7 @@ def _refine(readings: Readings, support: BaseGeometry, seeds: np.ndarray, *, cre
         mass = _masses(logp, sizes)
         forced = _anchor_cells(centers, sizes, anchors)
         resolved = _credible(logp, mass, credible).size >= min_cells
-        if resolved and forced.size == 0:
+        if (resolved and forced.size == 0) or centers.shape[0] > _MAX_CELLS:
             break
         idx = forced if resolved else np.union1d(_to_split(centers, sizes, logp, mass), forced)
         if idx.size == 0:
