@@ -30,6 +30,11 @@ noise), localized from that log alone and from both logs fused
 printed.  Trial ``j`` of plan ``k`` simulates with ``np.random.default_rng([seed, k, j])``
 (placement B: ``[seed, k, j, 1]``).  Progress goes to stderr.
 
+The process's address space is capped at ``--max-memory-gb`` (default 4) so that a runaway
+localization raises MemoryError instead of drawing the shared machine into the OOM killer;
+such a log counts as no estimate (no fix, no region, no posterior point), and the logs it
+happened to are named on stderr and counted under the table.
+
     python benchmarks/bench_partial.py benchmarks/plans/partial_omni_a.yaml \\
         benchmarks/plans/partial_directional_a.yaml [--trials 200] [--seed 0] \\
         [--fuse-with benchmarks/plans/partial_omni_b.yaml benchmarks/plans/partial_directional_b.yaml] \\
@@ -41,6 +46,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import resource
 import statistics
 import sys
 import time
@@ -55,7 +61,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 from geometry.planfile import PlanFile, load_plan  # noqa: E402
-from localize import RobustSolver, RssLog, localize  # noqa: E402
+from localize import Estimate, RobustSolver, RssLog, localize  # noqa: E402
 from studies.crb import crb_position, within_reach  # noqa: E402
 from studies.sim import Emitter, SimOptions, simulate_log  # noqa: E402
 from studies.trials import draw_protocol_emitters, ellipse_holds  # noqa: E402
@@ -77,6 +83,7 @@ class Outcome:
     paper_near: bool
     crb_near: bool
     seconds: float
+    memory_error: bool = False
 
 
 def _dist(x: float | None, y: float | None, em: Emitter) -> float | None:
@@ -106,7 +113,10 @@ def robust_outcome(log: RssLog, plan: PlanFile, em: Emitter, solver: RobustSolve
                    knobs: dict[str, float]) -> tuple[Any, float]:
     """The robust estimate of ``log`` from the log alone, and its wall time."""
     t0 = time.perf_counter()
-    est = localize(log, world=plan.world, solver=solver, **knobs).estimate
+    try:
+        est = localize(log, world=plan.world, solver=solver, **knobs).estimate
+    except MemoryError:  # capped by --max-memory-gb; reported, counted as no estimate
+        est = Estimate(False, None, None, 0, reason="MemoryError")
     return est, time.perf_counter() - t0
 
 
@@ -127,7 +137,7 @@ def run_one(plan: PlanFile, em: Emitter, rng: np.random.Generator, options: SimO
     out = Outcome(bool(est.success), err,
                   ellipse_holds(est, em.x, em.y) if err is not None else None,
                   holds, share, best, perr is not None and perr <= NEAR_M,
-                  within_reach(crb, NEAR_M), seconds)
+                  within_reach(crb, NEAR_M), seconds, est.reason == "MemoryError")
     return out, log, est
 
 
@@ -157,6 +167,7 @@ def summarize(rows: list[Outcome], free_share_none: float = 1.0) -> dict[str, fl
         "paper_near": _pct(sum(r.paper_near for r in rows), n),
         "crb_near": _pct(sum(r.crb_near for r in rows), n),
         "ms": 1000.0 * statistics.median(r.seconds for r in rows) if rows else float("nan"),
+        "memory_errors": sum(r.memory_error for r in rows),
     }
 
 
@@ -234,7 +245,7 @@ def fuse_one(acc: Fusion, log_a: RssLog, est_a: Any, plan_a: PlanFile, plan_b: P
              solver: RobustSolver, knobs: dict[str, float]) -> None:
     """Log ``em`` by placement B too, localize B alone and A with B fused; count them."""
     log_b = RssLog.from_columns(simulate_log(plan_b, em, options, rng=rng), source="trial-b")
-    est_b = localize(log_b, world=plan_a.world, solver=solver, **knobs).estimate
+    est_b, _ = robust_outcome(log_b, plan_a, em, solver, knobs)
     acc.n += 1
     acc.add("A", est_a, em)
     acc.add("B", est_b, em)
@@ -243,6 +254,9 @@ def fuse_one(acc: Fusion, log_a: RssLog, est_a: Any, plan_a: PlanFile, plan_b: P
     try:
         fused = localize([log_a, log_b], world=plan_a.world, solver=solver,  # type: ignore[arg-type]
                          **knobs).estimate
+    except MemoryError:  # capped by --max-memory-gb
+        print(f"MemoryError in the fused localization of emitter {em}", file=sys.stderr)
+        fused = Estimate(False, None, None, 0, reason="MemoryError")
     except (AttributeError, TypeError) as exc:  # a localize without fusion (before issue 12)
         print(f"fusion not supported by this localize ({type(exc).__name__}: {exc})",
               file=sys.stderr)
@@ -290,6 +304,8 @@ def _args() -> argparse.Namespace:
                     help="shadowing (dB) the robust estimator expects (its shadowing_db)")
     ap.add_argument("--assume-shadowing-corr", type=float, default=5.0,
                     help="correlation length (m) the robust estimator expects")
+    ap.add_argument("--max-memory-gb", type=float, default=4.0,
+                    help="address-space cap of the process (0: none)")
     args = ap.parse_args()
     if args.fuse_with is not None and len(args.fuse_with) != len(args.plans):
         ap.error(f"--fuse-with: expected {len(args.plans)} plans, one per plan given, "
@@ -305,6 +321,9 @@ def _load(text: str) -> tuple[str, PlanFile]:
 
 def main() -> None:
     args = _args()
+    if args.max_memory_gb > 0:
+        cap = int(args.max_memory_gb * 2 ** 30)
+        resource.setrlimit(resource.RLIMIT_AS, (cap, resource.getrlimit(resource.RLIMIT_AS)[1]))
     options = SimOptions(shadowing_db=args.shadowing, dropout=args.dropout,
                          pose_noise_m=args.pose_noise, heading_noise_rad=args.heading_noise,
                          sensitivity_dbm=args.sensitivity)
@@ -327,6 +346,9 @@ def main() -> None:
             out, log, est_a = run_one(plan, em, np.random.default_rng([args.seed, k, j]), options,
                                solver, knobs, sigma_crb)
             outcomes.append(out)
+            if out.memory_error:
+                print(f"{name}: log {j} ({em}): MemoryError in the robust localization",
+                      file=sys.stderr)
             if plan_b is not None:
                 fuse_one(acc, log, est_a, plan, plan_b, em,
                          np.random.default_rng([args.seed, k, j, 1]), options, solver, knobs)
@@ -338,6 +360,10 @@ def main() -> None:
         print(row_text(name, s), flush=True)
         if plan_b is not None:
             fusions.append((name, name_b, acc))
+    for name, _, s in rows:
+        if s["memory_errors"]:
+            print(f"\n{name}: {s['memory_errors']} log(s) hit MemoryError (cap "
+                  f"{args.max_memory_gb:g} GB) and count as no estimate")
     print(f"\n{len(args.plans) * args.trials} logs in {time.perf_counter() - t_start:.0f} s "
           f"(conditions: {'hard' if hard else 'protocol'}; CRB σ = {sigma_crb:.2f} dB)")
     print("\nTargets (issue 12):")
