@@ -32,7 +32,7 @@ if TYPE_CHECKING:  # annotations only
 
     from geometry import Map
 
-__all__ = ["ESTIMATORS", "Located", "localize", "infer_gain_dbi", "with_region"]
+__all__ = ["ESTIMATORS", "Located", "crossings", "localize", "infer_gain_dbi", "with_region"]
 
 _Evidence = TypeVar("_Evidence", BearingLine, HalfPlane)
 
@@ -198,7 +198,7 @@ def localize(logs: RssLog | Sequence[RssLog], *, world: Map | BaseGeometry | Non
         solver = RobustSolver()
     estimate = solver.solve(lines, world, halfplanes)
     if region:
-        estimate = with_region(estimate, group, world, _model_options(options))
+        estimate = with_region(estimate, group, world, _model_options(options), lines)
     return Located(estimate, lines, runs)
 
 
@@ -219,9 +219,37 @@ def _model_options(options: PeakOptions) -> ModelOptions:
 
 
 def with_region(estimate: Estimate, logs: Sequence[RssLog], world: Map | BaseGeometry | None,
-                options: ModelOptions) -> Estimate:
+                options: ModelOptions, lines: Sequence[BearingLine] = ()) -> Estimate:
     """``estimate`` with the posterior of the readings attached and made to agree with it
-    (:func:`localize.posterior.posterior`, seeded at the estimate's point;
-    :func:`localize.agreement.agree`)."""
-    seeds = None if estimate.x is None else np.array([[estimate.x, estimate.y]])
+    (:func:`localize.posterior.posterior`, seeded at the estimate's point and where the
+    lines cross, :func:`crossings`; :func:`localize.agreement.agree`)."""
+    seeds = crossings(lines)
+    if estimate.x is not None:
+        seeds = np.concatenate([[[estimate.x, estimate.y]], seeds])
     return agree(estimate, posterior(logs, world, options=options, seeds=seeds))
+
+
+def crossings(lines: Sequence[BearingLine], *, min_angle: float = math.radians(5.0),
+              most: int = 64) -> np.ndarray:
+    """Points where two lines (range lines on either side of their edge) cross at least
+    ``min_angle`` apart: (K, 2), at most ``most`` of them, of the most precise pairs."""
+    pts, dirs, sig = [], [], []
+    for ln in lines:
+        for anchor in (ln.point, ln.mirror):
+            if anchor is not None:
+                pts.append(anchor)
+                dirs.append(ln.direction)
+                sig.append(ln.sigma_m if math.isfinite(ln.sigma_m) else 1.0)
+    if len(pts) < 2:
+        return np.zeros((0, 2))
+    p, phi, s = np.asarray(pts, float), np.asarray(dirs, float), np.asarray(sig, float)
+    i, j = np.triu_indices(p.shape[0], 1)
+    u = np.stack([np.cos(phi), np.sin(phi)], axis=-1)
+    cross = u[i, 0] * u[j, 1] - u[i, 1] * u[j, 0]
+    ok = np.abs(cross) >= math.sin(min_angle)
+    i, j, cross = i[ok], j[ok], cross[ok]
+    d = p[j] - p[i]
+    t = (d[:, 0] * u[j, 1] - d[:, 1] * u[j, 0]) / cross
+    out = p[i] + t[:, None] * u[i]
+    order = np.argsort(s[i] + s[j], kind="stable")[:most]
+    return out[order]

@@ -47,7 +47,8 @@ _SPLIT_MASS = 0.99
 _MIN_CELL_M = 1e-3
 _EXCESS = 1.25
 _N_STARTS = 4  # local searches from the densest cells of the first grid
-_CLIMB_ROUNDS = 40
+_CLIMB_ROUNDS = 16
+_CLIMB_GAIN = 1e-3  # nats: smaller gains are a plateau, not a slope
 _CLIMB_STOP_M = 5e-3
 _ANCHOR_CELL_M = 0.02
 _MAX_CELLS = 40_000  # a bound on memory and time, far above what a log needs  # residuals this much above the model's variance call for more shadowing
@@ -168,7 +169,8 @@ def _split(centers: np.ndarray, sizes: np.ndarray, idx: np.ndarray, support: Bas
 def _climb(readings: Readings, starts: np.ndarray, step: float, support: BaseGeometry
            ) -> np.ndarray:
     """Local maxima of the likelihood from each start: a compass search, all starts at
-    once, the step halved when no neighbour is better, down to :data:`_CLIMB_STOP_M`."""
+    once, the step grown after a move and halved when no neighbour is better, down to
+    :data:`_CLIMB_STOP_M`; the searches that converged within :data:`_CLIMB_ROUNDS`."""
     off = np.array([[1, 0], [-1, 0], [0, 1], [0, -1], [1, 1], [1, -1], [-1, 1], [-1, -1]],
                    dtype=float)
     pts = starts.copy()
@@ -185,18 +187,21 @@ def _climb(readings: Readings, starts: np.ndarray, step: float, support: BaseGeo
             cv[inside] = log_likelihood(readings, cand[inside])
         cv = cv.reshape(-1, off.shape[0])
         k = np.argmax(cv, axis=1)
-        better = cv[np.arange(k.size), k] > val[live]
+        better = cv[np.arange(k.size), k] > val[live] + _CLIMB_GAIN
         idx = np.flatnonzero(live)
         up = idx[better]
         pts[up] = cand.reshape(-1, off.shape[0], 2)[better, k[better]]
         val[up] = cv[better, k[better]]
+        # Longer strides along a ridge after a success, shorter after a failure.
+        steps[up] = np.minimum(steps[up] * 1.5, step)
         steps[idx[~better]] /= 2.0
-    return pts
+    # A search still striding after its rounds is on a broad slope that the grid
+    # resolves by itself; only converged ones mark sharp modes.
+    return pts[steps < _CLIMB_STOP_M]
 
 
-def _starts(centers: np.ndarray, sizes: np.ndarray, logp: np.ndarray, seeds: np.ndarray
-            ) -> np.ndarray:
-    """The densest first-grid cells, at least three cells apart, and the given seeds."""
+def _starts(centers: np.ndarray, sizes: np.ndarray, logp: np.ndarray) -> np.ndarray:
+    """The densest first-grid cells, at least three cells apart."""
     order = np.argsort(-logp, kind="stable")
     picked: list[np.ndarray] = []
     for i in order:
@@ -205,7 +210,7 @@ def _starts(centers: np.ndarray, sizes: np.ndarray, logp: np.ndarray, seeds: np.
             picked.append(c)
             if len(picked) == _N_STARTS:
                 break
-    return np.concatenate([np.array(picked).reshape(-1, 2), seeds.reshape(-1, 2)])
+    return np.array(picked).reshape(-1, 2)
 
 
 def _anchor_cells(centers: np.ndarray, sizes: np.ndarray, anchors: np.ndarray) -> np.ndarray:
@@ -225,8 +230,10 @@ def _refine(readings: Readings, support: BaseGeometry, seeds: np.ndarray, *, cre
     """Cells, sizes and log-densities of the adaptive grid (module notes)."""
     centers, sizes = _start_cells(support, n_cells)
     logp = log_likelihood(readings, centers)
-    anchors = _climb(readings, _starts(centers, sizes, logp, seeds), float(sizes[0]) / 2.0,
+    climbed = _climb(readings, _starts(centers, sizes, logp), float(sizes[0]) / 2.0,
                      support) if readings.heard else np.zeros((0, 2))
+    # Seeds (where the lines meet) mark modes too sharp for the first grid to see.
+    anchors = np.concatenate([climbed, seeds]) if readings.heard else climbed
     for _ in range(max_rounds + 8):
         mass = _masses(logp, sizes)
         forced = _anchor_cells(centers, sizes, anchors)
@@ -293,7 +300,9 @@ def posterior(logs: RssLog | Sequence[RssLog], world: Map | BaseGeometry | None 
     credible
         Probability of the credible region, in (0, 1).
     seeds
-        (K, 2) points where a mode may lie (a line fix): local searches start there too.
+        (K, 2) points where a sharp mode may lie (a line fix, where lines meet): the grid
+        is refined to :data:`_ANCHOR_CELL_M` about each, so that no narrow mode goes
+        unseen between the first grid's cell centres.
     n_cells, min_cells, max_rounds
         Cells of the first grid over the support; cells the credible set must hold to be
         resolved; most rounds of refinement.

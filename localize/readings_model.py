@@ -41,7 +41,6 @@ from scipy.special import ndtr
 from geometry.errors import real_number
 
 from .angles import wrap_angle as wrap
-from .fitting import log_sinc_db
 from .groups import is_omni
 from .logs import RssLog
 
@@ -52,7 +51,7 @@ _MAD = 1.4826
 _STRONG_DB = 3.0  # a reading this far above the sensitivity cannot be lost to it
 _NEIGHBOUR_S = 10.0  # how far in time a missing reading's neighbours may be
 _Q_RANGE = (0.01, 0.9)
-_MISSING_SPAN = 3.0  # a bin of missing readings spans this many bins of received ones
+_MISSING_SPAN = 4.0  # a bin of missing readings spans this many bins of received ones
 _NEWTON = 1
 _CHUNK = 1024  # candidate points per block of the likelihood (memory, not speed)
 
@@ -153,6 +152,11 @@ class Readings:
 
     def __len__(self) -> int:
         return int(self.xy.shape[0])
+
+    @cached_property
+    def cos_sin(self) -> tuple[np.ndarray, np.ndarray]:
+        """Cosine and sine of each bin's boresight."""
+        return np.cos(self.boresight), np.sin(self.boresight)
 
     @cached_property
     def _columns(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -366,16 +370,32 @@ def shape_and_variance(r: Readings, pts: np.ndarray, idx: np.ndarray | None = No
         var = var + (_DB20 * pose) ** 2 / d2
     directional, yaw = r.directional[sel], r.yaw_sigma[sel]
     if directional.any():
-        g = 10.0 ** (opt.gain_dbi / 10.0)
-        theta = np.asarray(wrap(np.arctan2(dy, dx) - r.boresight[sel][None, :]))
-        lobe, slope = log_sinc_db(g * theta)
-        floor = -opt.pattern_floor_db
-        gain = np.where(lobe > floor, lobe, floor) + opt.gain_dbi
+        gain, slope = _lobe(r, dx, dy, d2, sel, np.any(yaw > 0))
         shape = shape + np.where(directional, gain, 0.0)
-        if np.any(yaw > 0):
-            slope = np.where(lobe > floor, slope * g, 0.0)
+        if slope is not None:
             var = var + np.where(directional, (slope * yaw) ** 2, 0.0)
     return shape, var
+
+
+def _lobe(r: Readings, dx: np.ndarray, dy: np.ndarray, d2: np.ndarray, sel: slice | np.ndarray,
+          slope: bool) -> tuple[np.ndarray, np.ndarray | None]:
+    """The directional gain ``Gr(θ)`` (dBi, floored) and, when asked, ``dGr/dθ``."""
+    opt = r.options
+    g = 10.0 ** (opt.gain_dbi / 10.0)
+    cb, sb = r.cos_sin[0][sel], r.cos_sin[1][sel]
+    # θ from the dot and cross products with the boresight: no angle wrapping needed.
+    theta = np.arctan2(dy * cb - dx * sb, dx * cb + dy * sb)
+    x = np.pi * g * theta
+    small = np.abs(x) < 1e-8
+    sinc = np.where(small, 1.0, np.sin(x) / np.where(small, 1.0, x))
+    floor_lin = 10.0 ** (-opt.pattern_floor_db / 20.0)
+    mag = np.abs(sinc)
+    gain = (0.5 * _DB20) * np.log(np.maximum(mag * mag, floor_lin * floor_lin)) + opt.gain_dbi
+    if not slope:
+        return gain, None
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dlog = np.where(small, 0.0, np.pi / np.tan(x) - 1.0 / (g * theta))
+    return gain, np.where(mag > floor_lin, _DB20 * g * dlog, 0.0)
 
 
 def _block(r: Readings, pts: np.ndarray) -> np.ndarray:

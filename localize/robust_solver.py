@@ -69,8 +69,11 @@ class RobustSolver:
         Half-planes the compiled problem holds (more recompile, as for ``max_lines``).
     range_fix
         Whether a fitted bearing line and a range line whose side is settled (the range
-        line of the same edge fit included) also make a fix together; by default
-        (False) only two fitted bearing lines of different runs do.
+        line of the same edge fit included) also make a fix together (True, the
+        default: an edge fit's peak and width are separate parameters, and their lines
+        cross at right angles; :func:`localize.localize` then also requires the fix to
+        agree with the posterior of the readings, which settles the side); with False
+        only two fitted bearing lines of different runs do.
 
     Raises
     ------
@@ -181,7 +184,7 @@ class RobustSolver:
                  reweight_passes: int = 1, constraint: str = "map",
                  max_facets: int = 32, max_pieces: int = 256,
                  min_angle_deg: float = 5.0, max_halfplanes: int = 16,
-                 range_fix: bool = False) -> None:
+                 range_fix: bool = True) -> None:
         if constraint not in _CONSTRAINTS:
             raise InputError("RobustSolver", "constraint", "'map', 'hull' or 'box'",
                              describe(constraint))

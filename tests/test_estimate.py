@@ -15,7 +15,10 @@ def test_to_json_dict() -> None:
                               line((0.0, 0.0), math.pi / 4 + 0.01)], BOX)
     d = e.to_json_dict("run1.csv")
     assert list(d) == ["log", "success", "x", "y", "lines_used", "covariance",
-                       "error_ellipse_95", "cep50_m", "reason"]
+                       "error_ellipse_95", "cep50_m", "reason", "region", "region_area_m2",
+                       "posterior"]
+    # The solver alone computes no posterior: the region fields are null.
+    assert d["region"] is None and d["region_area_m2"] is None and d["posterior"] is None
     assert d["log"] == "run1.csv" and d["success"] is True and d["lines_used"] == 3
     assert set(d["error_ellipse_95"]) == {"a_m", "b_m", "angle_deg"}
     assert len(d["covariance"]) == 2 and len(d["covariance"][0]) == 2

@@ -144,15 +144,16 @@ def test_angular_lines_are_reweighted_by_distance() -> None:
 
 
 def test_range_lines_do_not_count_as_bearing_lines() -> None:
-    """One bearing plus its range places the emitter, but the paper's success needs two
-    lines: the robust fix does not claim success on one bearing."""
+    """One bearing plus its range places the emitter.  Strictly (``range_fix=False``) the
+    paper's success needs two bearing lines, so no success is claimed; by default the
+    pair of one significant fit makes a fix, still counted as one bearing line used."""
     lines = [bearing((5.0, 0.0), math.pi / 2, 0.1), range_line((5.0, 4.0), None)]
-    est = RobustSolver().solve(lines)
+    est = RobustSolver(range_fix=False).solve(lines)
     assert not est.success and est.lines_used == 1
     assert "1 significant bearing line(s)" in est.reason
     # The point is still reported; with range_fix the pair makes a fix.
     assert abs(est.x - 5.0) <= SOLVER_TOL and abs(est.y - 4.0) <= SOLVER_TOL
-    both = RobustSolver(range_fix=True).solve(lines)
+    both = RobustSolver().solve(lines)
     assert both.success and both.lines_used == 1
     with pytest.raises(ValueError, match="range_fix"):
         RobustSolver(range_fix="yes")
@@ -197,11 +198,13 @@ def test_weak_lines_alone_give_no_fix_but_an_estimate() -> None:
     assert not e.success and "0 significant bearing line(s)" in e.reason and "6 weak" in e.reason
     assert dist(e, truth) <= SOLVER_TOL and e.covariance is not None
     assert e.lines_used == 6
-    # One fitted line and its range line (one run) are not two significant lines.
+    # One fitted line and its range line (one run) are not two significant bearing
+    # lines (strict rule); by default (range_fix) the pair makes a fix.
     fitted = line((3.3, 0.0), math.pi / 2, group=1)
     rng_line = line((0.0, -1.7), 0.0, kind="range", group=1)
-    one = RobustSolver().solve([fitted, rng_line] + lines[:2])
+    one = RobustSolver(range_fix=False).solve([fitted, rng_line] + lines[:2])
     assert not one.success and "1 significant bearing line(s)" in one.reason
+    assert RobustSolver().solve([fitted, rng_line] + lines[:2]).success
     # Two fitted lines of different runs make the fix.
     two = RobustSolver().solve([fitted, line((0.0, -1.7), 0.3, group=2)] + lines[:2])
     assert two.success and two.reason == "ok"
