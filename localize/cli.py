@@ -2,9 +2,9 @@
 
 ::
 
-    localize-emitter LOG.csv [LOG.csv ...] [--map MAP] [--plan plan.yaml]
+    localize-emitter LOG.csv [LOG.csv ...] [--fuse] [--map MAP] [--plan plan.yaml]
                      [--estimator paper|robust] [--shadowing-db DB [--shadowing-corr M]]
-                     [--level-drop-db DB] [--json] [--plot FILE]
+                     [--level-drop-db DB] [--no-region] [--json] [--plot FILE]
 
 Every argument, the map, the plan and every log are read and validated before any output,
 so bad input ends as one stderr line (``localize-emitter: error: ...``, naming the file,
@@ -13,10 +13,16 @@ fewer than two lines is not an error: its result is ``success: false`` with the 
 exit status 0.  A log with a header and no readings is bad input (exit status 2).
 
 Output, in input order: one readable line per log, or with ``--json`` one JSON object per
-log per line (the estimate fields of ``docs/contracts.md`` plus ``cep50_m``, ``reason``
-and ``estimator``).  ``--plot FILE`` (one log only) also writes a PNG of the map, the
-routes, the lines, the estimate and its 95 % ellipse.  One :class:`~localize.RobustSolver`
-serves all logs.
+log per line (the estimate object of ``docs/contracts.md``, ``docs/estimate.schema.json``).
+With ``--fuse`` all the logs are one emitter (several patrols, placements, laps or robots'
+separate files): one result for the lot, whose ``log`` is the list of the paths as given
+(:func:`localize.localize` with a sequence of logs; robots of different files are
+distinct even when their ids repeat).  The robust estimator also computes the 95 %
+credible region and the posterior point of every result; ``--no-region`` skips that
+(faster; ``region``, ``region_area_m2`` and ``posterior`` are then null).
+``--plot FILE`` (one log, or ``--fuse``) also writes a PNG of the map, the routes, the
+lines, the estimate, its 95 % ellipse, the region and the posterior point.  One
+:class:`~localize.RobustSolver` serves all logs.
 
 The map is ``--map`` when given, else the plan's map, else none (then success only needs
 two lines).
@@ -30,6 +36,8 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
+
+import shapely.geometry
 
 from geometry import InputError, load_map
 from geometry.commandline import cli_errors, make_parser, parse_number
@@ -76,9 +84,15 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
                    help="reject edge fits whose level lies more than this far below the "
                         "log's strongest of their antenna kind, dB; inf: no check "
                         "(default 10; raise it for receivers calibrated differently)")
-    p.add_argument("--json", action="store_true", help="JSON Lines, one object per log")
+    p.add_argument("--fuse", action="store_true",
+                   help="all logs are one emitter: one result for the lot (its JSON 'log' "
+                        "is the list of the paths)")
+    p.add_argument("--no-region", action="store_true",
+                   help="skip the posterior (credible region and posterior point), for speed")
+    p.add_argument("--json", action="store_true",
+                   help="JSON Lines, one object per result")
     p.add_argument("--plot", default=None, metavar="FILE",
-                   help="write a PNG of the result (only with exactly one log)")
+                   help="write a PNG of the result (only with exactly one log, or --fuse)")
     a = p.parse_args(argv)
     a.shadowing_db = parse_number("--shadowing-db", a.shadowing_db, low=0.0)
     a.shadowing_corr = parse_number("--shadowing-corr", a.shadowing_corr, low=0.0, strict=True)
@@ -87,8 +101,8 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     if a.estimator not in ESTIMATORS:
         raise InputError("--estimator", "", "paper or robust", describe(a.estimator))
     if a.plot is not None:
-        if len(a.logs) != 1:
-            raise InputError("--plot", "", "exactly one LOG.csv with --plot",
+        if len(a.logs) != 1 and not a.fuse:
+            raise InputError("--plot", "", "exactly one LOG.csv with --plot, or --fuse",
                              f"{len(a.logs)} logs")
         out = Path(a.plot)
         if out.is_dir():
@@ -104,7 +118,20 @@ def _fmt(v: float | None, digits: int = 3) -> str:
 
 
 def summary_line(name: str, located: Located, estimator: str) -> str:
-    """One readable line for one log's result."""
+    """One readable line for one result: the estimate, its ellipse, the credible region's
+    area, the posterior point and, without success, the reason.
+
+    Examples
+    --------
+    >>> from localize import Estimate, Located
+    >>> e = Estimate(False, None, None, 1, reason="1 line(s) used; at least 2 needed",
+    ...              region_area_m2=12.34, posterior={"x": 1.0, "y": 2.0, "radius95_m": 1.25})
+    >>> line = summary_line("a.csv", Located(e, [], []), "robust")
+    >>> line.split("  ")[6:8]
+    ['region=12.34 m2', 'posterior=(1.000, 2.000) r95=1.250 m']
+    >>> line.endswith("reason: 1 line(s) used; at least 2 needed")
+    True
+    """
     e = located.estimate
     head = f"{name}: {'success' if e.success else 'no success'} ({estimator})"
     parts = [head, f"x={_fmt(e.x)} m", f"y={_fmt(e.y)} m", f"lines used={e.lines_used}"]
@@ -115,14 +142,29 @@ def summary_line(name: str, located: Located, estimator: str) -> str:
     else:
         parts.append("95% ellipse -")
     parts.append(f"CEP50={_fmt(e.cep50_m)} m")
+    area = e.region_area_m2
+    # Two decimals, or two significant digits for a region below 0.1 m² (a tight fix).
+    parts.append("region=-" if area is None
+                 else f"region={area:.2f} m2" if area >= 0.1 else f"region={area:.2g} m2")
+    if e.posterior is None:
+        parts.append("posterior=-")
+    else:
+        p = e.posterior
+        parts.append(f"posterior=({p['x']:.3f}, {p['y']:.3f}) r95={p['radius95_m']:.3f} m")
     if not e.success:
         parts.append(f"reason: {e.reason}")
     return "  ".join(parts)
 
 
-def _json_line(name: str, located: Located, estimator: str) -> str:
-    obj: dict[str, Any] = located.estimate.to_json_dict(name)
+def _json_line(names: str | list[str], located: Located, estimator: str) -> str:
+    """One estimate object; ``log`` is the path, or with ``--fuse`` the list of paths."""
+    obj: dict[str, Any] = located.estimate.to_json_dict("")
+    obj["log"] = names if isinstance(names, str) else [str(n) for n in names]
     obj["estimator"] = estimator
+    if obj.get("region") is not None:
+        # The area of the region as written (its corners rounded to 1 mm), so that the
+        # object agrees with itself; the unrounded area differs by up to ~1e-3 relative.
+        obj["region_area_m2"] = float(shapely.geometry.shape(obj["region"]).area)
     return json.dumps(obj, allow_nan=False)
 
 
@@ -146,19 +188,24 @@ def _main(argv: Sequence[str] | None = None) -> int:
     # Validate every log before any output: a bad one means nothing written.
     logs = [_read_readings(path) for path in a.logs]
     solver = RobustSolver() if a.estimator == "robust" else None
+    # One job per result: each log alone, or (--fuse) all logs as one emitter.
+    jobs: list[tuple[str | list[str], RssLog | list[RssLog]]] = (
+        [(list(a.logs), logs)] if a.fuse else list(zip(a.logs, logs)))
     out = sys.stdout
     last: Located | None = None
-    for name, log in zip(a.logs, logs):
-        last = localize(log, world=world, plan=plan, estimator=a.estimator, solver=solver,
+    for names, data in jobs:
+        last = localize(data, world=world, plan=plan, estimator=a.estimator, solver=solver,
                         shadowing_db=a.shadowing_db, shadowing_corr_m=a.shadowing_corr,
-                        level_drop_db=a.level_drop_db)
-        out.write((_json_line(name, last, a.estimator) if a.json
-                   else summary_line(name, last, a.estimator)) + "\n")
+                        level_drop_db=a.level_drop_db, region=not a.no_region)
+        label = names if isinstance(names, str) else " + ".join(names)
+        out.write((_json_line(names, last, a.estimator) if a.json
+                   else summary_line(label, last, a.estimator)) + "\n")
     out.flush()
     if a.plot is not None and last is not None:
         from .figure import draw_located  # noqa: PLC0415 - matplotlib only when plotting
 
-        draw_located(a.plot, last, logs[0], world=world, plan=plan, title=a.logs[0])
+        draw_located(a.plot, last, logs if a.fuse else logs[0], world=world, plan=plan,
+                     title=" + ".join(a.logs))
     return 0
 
 

@@ -1,5 +1,6 @@
 """A picture of one localization for people: the map, the routes, the bearing lines, the
-estimate and its 95 % error ellipse (:func:`draw_located`).
+estimate and its 95 % error ellipse, the 95 % credible region and the posterior point with
+its 95 % radius (:func:`draw_located`).
 
 This module imports matplotlib; ``localize`` loads it only when :func:`draw_located` is
 first asked for.
@@ -17,8 +18,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.colors import to_rgb
 from matplotlib.figure import Figure
-from matplotlib.patches import Ellipse
+from matplotlib.patches import Circle, Ellipse, Patch
 
 from geometry.atomic import atomic_write_bytes
 from geometry.drawing import fill_geometry
@@ -39,29 +41,43 @@ BOUNDARY_COLOUR = "#222222"
 LINE_COLOUR = "#1f77b4"
 WEAK_COLOUR = "#9ecae1"
 ESTIMATE_COLOUR = "#d62728"
+REGION_COLOUR = "#ff7f0e"
+POSTERIOR_COLOUR = "#c51b7d"
+#: Routes and tracks: colours apart from the lines' blue, the estimate's red, the region's
+#: orange and the posterior's magenta (matplotlib's default cycle has all four).
+ROUTE_COLOURS = ("#1b9e77", "#7570b3", "#66a61e", "#a6761d", "#666666", "#e6ab02",
+                 "#17becf", "#8c564b")
+#: The side panel zooms on the result when the result's extent is below this share of the
+#: map's span (a fix of a few centimetres is a dot on a 40 m map).
+ZOOM_BELOW = 0.15
 
 
-def _draw_context(ax: Axes, log: RssLog, world: Map | None, plan: PlanFile | None
-                  ) -> tuple[list[float], list[float]]:
-    """The map and the routes (or, without a plan, the logged tracks); the x and y of
-    what was drawn, for the extent."""
-    xs: list[float] = [float(v) for v in log.x] if len(log) else []
-    ys: list[float] = [float(v) for v in log.y] if len(log) else []
+def _draw_context(ax: Axes, logs: Sequence[RssLog], world: Map | None,
+                  plan: PlanFile | None) -> tuple[list[float], list[float]]:
+    """The map and the routes (or, without a plan, the logged tracks of every log); the x
+    and y of what was drawn, for the extent."""
+    xs: list[float] = [float(v) for log in logs for v in log.x]
+    ys: list[float] = [float(v) for log in logs for v in log.y]
     if world is not None:
         fill_geometry(ax, world.free, facecolor=FREE_COLOUR, edgecolor=BOUNDARY_COLOUR, lw=1.0)
         x0, y0, x1, y1 = world.bounds
         xs += [x0, x1]
         ys += [y0, y1]
     if plan is not None:
-        for rid, patrol in zip(plan.robot_ids, plan.patrols):
+        for k, (rid, patrol) in enumerate(zip(plan.robot_ids, plan.patrols)):
             w = np.asarray(patrol.waypoints, dtype=float)
             w = np.vstack([w, w[:1]])
-            ax.plot(w[:, 0], w[:, 1], "-", lw=1.5, label=f"route {rid}")
+            ax.plot(w[:, 0], w[:, 1], "-", lw=1.5, label=f"route {rid}",
+                    color=ROUTE_COLOURS[k % len(ROUTE_COLOURS)])
             ax.plot(w[0, 0], w[0, 1], "o", ms=4, color="k")
-    elif len(log):
-        for rid in log.robots():
-            rows = log.rows_of(rid)
-            ax.plot(log.x[rows], log.y[rows], "-", lw=1.0, label=f"track {rid}")
+        return xs, ys
+    tracks = [(k, log, rid) for k, log in enumerate(logs) for rid in log.robots()]
+    for j, (k, log, rid) in enumerate(tracks):
+        # Fused logs: robot ids as localize() renames them ("<k>/<robot>").
+        name = f"{k}/{rid}" if len(logs) > 1 else rid
+        rows = log.rows_of(rid)
+        ax.plot(log.x[rows], log.y[rows], "-", lw=1.0, label=f"track {name}",
+                color=ROUTE_COLOURS[j % len(ROUTE_COLOURS)])
     return xs, ys
 
 
@@ -99,9 +115,100 @@ def _draw_estimate(ax: Axes, est: Estimate) -> None:
                              edgecolor=ESTIMATE_COLOUR, label="95 % ellipse"))
 
 
-def draw_located(path: str | os.PathLike[str], located: Located, log: RssLog, *,
-                 world: Map | None = None, plan: PlanFile | None = None, title: str = "",
-                 dpi: int = 120) -> Path:
+def _draw_region(ax: Axes, est: Estimate) -> None:
+    """The 95 % credible region, filled translucent under everything else, with its
+    outline; the posterior point and its 95 % radius."""
+    if est.region is not None and not est.region.is_empty:
+        fill_geometry(ax, est.region, facecolor=REGION_COLOUR, alpha=0.25, edgecolor="none",
+                      zorder=1.5)
+        fill_geometry(ax, est.region, facecolor="none", edgecolor=REGION_COLOUR, lw=1.2,
+                      zorder=1.6)
+    if est.posterior is not None:
+        px, py, r = (float(est.posterior[k]) for k in ("x", "y", "radius95_m"))
+        ax.plot(px, py, "+", ms=11, mew=2, color=POSTERIOR_COLOUR, label="posterior point",
+                zorder=4)
+        ax.add_patch(Circle((px, py), r, fill=False, lw=1.2, ls="--",
+                            edgecolor=POSTERIOR_COLOUR, label="posterior 95 % radius",
+                            zorder=4))
+
+
+def _region_handle(est: Estimate) -> list[Patch]:
+    """The region's legend entry: a proxy, since a MultiPolygon is several patches and
+    the fill and the outline are two."""
+    if est.region is None or est.region.is_empty:
+        return []
+    return [Patch(facecolor=(*to_rgb(REGION_COLOUR), 0.25), edgecolor=REGION_COLOUR,
+                  lw=1.2, label="95 % credible region")]
+
+
+def _result_box(est: Estimate) -> tuple[float, float, float, float] | None:
+    """The bounds of the result: the estimate and its ellipse, the region, the posterior
+    point and its disc; None when there is none of them."""
+    xs: list[float] = []
+    ys: list[float] = []
+    if est.x is not None:
+        a = 0.0 if est.ellipse95 is None else float(est.ellipse95["a_m"])
+        xs += [float(est.x) - a, float(est.x) + a]
+        ys += [float(est.y) - a, float(est.y) + a]
+    if est.region is not None and not est.region.is_empty:
+        x0, y0, x1, y1 = est.region.bounds
+        xs += [x0, x1]
+        ys += [y0, y1]
+    if est.posterior is not None:
+        px, py, r = (float(est.posterior[k]) for k in ("x", "y", "radius95_m"))
+        xs += [px - r, px + r]
+        ys += [py - r, py + r]
+    if not xs:
+        return None
+    return min(xs), min(ys), max(xs), max(ys)
+
+
+def _limits(ax: Axes, xs: list[float], ys: list[float], pad_share: float = 0.05) -> float:
+    """Set the limits about the points (a ``pad_share`` margin); the span, metres."""
+    if not xs:
+        xs, ys = [0.0, 1.0], [0.0, 1.0]
+    span = max(max(xs) - min(xs), max(ys) - min(ys), 1.0)
+    pad = pad_share * span
+    ax.set_xlim(min(xs) - pad, max(xs) + pad)
+    ax.set_ylim(min(ys) - pad, max(ys) + pad)
+    return span
+
+
+def _draw_zoom(ax: Axes, located: Located, world: Map | None,
+               box: tuple[float, float, float, float], span: float) -> None:
+    """The result enlarged: the map, the region, the lines, the estimate, its ellipse and
+    the posterior point, about ``box``."""
+    if world is not None:
+        fill_geometry(ax, world.free, facecolor=FREE_COLOUR, edgecolor=BOUNDARY_COLOUR, lw=1.0)
+    _draw_region(ax, located.estimate)
+    _draw_lines(ax, located.lines, 1.5 * span)
+    _draw_estimate(ax, located.estimate)
+    cx, cy = (box[0] + box[2]) / 2.0, (box[1] + box[3]) / 2.0
+    half = max(box[2] - box[0], box[3] - box[1], 0.02) * 0.6
+    ax.set_xlim(cx - half, cx + half)
+    ax.set_ylim(cy - half, cy + half)
+    ax.set_aspect("equal")
+    ax.tick_params(labelsize=7)
+    ax.set_title(f"zoom: {2 * half:.3g} m across", fontsize=8)
+
+
+def _status(est: Estimate, title: str) -> str:
+    """The title: ``title``, the verdict, and the region's area and posterior point."""
+    rows = [title] if title else []
+    rows.append(("success" if est.success else f"no success: {est.reason}")
+                + f", {est.lines_used} line(s) used")
+    post = [] if est.region_area_m2 is None else [f"95 % region {est.region_area_m2:.3g} m²"]
+    if est.posterior is not None:
+        p = est.posterior
+        post.append(f"posterior ({p['x']:.2f}, {p['y']:.2f}) m, r95 {p['radius95_m']:.3g} m")
+    if post:
+        rows.append("; ".join(post))
+    return "\n".join(rows)
+
+
+def draw_located(path: str | os.PathLike[str], located: Located,
+                 log: RssLog | Sequence[RssLog], *, world: Map | None = None,
+                 plan: PlanFile | None = None, title: str = "", dpi: int = 120) -> Path:
     """Draw one localization as a PNG, written atomically.
 
     Drawn with a bare :class:`matplotlib.figure.Figure` on the Agg canvas (no pyplot
@@ -115,44 +222,56 @@ def draw_located(path: str | os.PathLike[str], located: Located, log: RssLog, *,
     located
         A :class:`localize.Located` (estimate and lines).
     log
-        The :class:`localize.RssLog` it came from (its poses are drawn as tracks when
-        there is no plan).
+        The :class:`localize.RssLog` it came from, or the logs of a fused result (their
+        poses are drawn as tracks when there is no plan; fused robots are named
+        ``"<k>/<robot>"`` as :func:`localize.localize` names them).
     world, plan
         The map (free area filled) and plan (routes drawn), each optional.
+    title
+        First line of the title (the second is the result).
+    dpi
+        Resolution of the PNG.
 
     Returns
     -------
     Path
         The PNG written.
+
+    Notes
+    -----
+    Drawn, bottom to top: the free area, the 95 % credible region (translucent, with its
+    outline), the routes or tracks, the lines, the posterior point with its 95 % circle,
+    the estimate with its 95 % ellipse.  The legend sits beside the map; below it, when
+    the result is small against the map (:data:`ZOOM_BELOW`), the same result enlarged.
     """
-    fig = Figure(figsize=(7.0, 6.0))
-    FigureCanvasAgg(fig)
-    ax = fig.add_subplot(1, 1, 1)
-    ax.set_aspect("equal")
-    xs, ys = _draw_context(ax, log, world, plan)
+    logs = [log] if isinstance(log, RssLog) else list(log)
     est = located.estimate
-    if est.x is not None:
-        xs.append(float(est.x))
-        ys.append(float(est.y))
-    for ln in located.lines:
-        xs.append(float(ln.point[0]))
-        ys.append(float(ln.point[1]))
-    if xs:
-        span = max(max(xs) - min(xs), max(ys) - min(ys), 1.0)
-        lo_x, hi_x, lo_y, hi_y = min(xs), max(xs), min(ys), max(ys)
-    else:
-        span, lo_x, hi_x, lo_y, hi_y = 1.0, 0.0, 1.0, 0.0, 1.0
+    fig = Figure(figsize=(10.0, 6.0))
+    FigureCanvasAgg(fig)
+    grid = fig.add_gridspec(2, 2, width_ratios=(3.0, 1.1), wspace=0.12, hspace=0.25)
+    ax = fig.add_subplot(grid[:, 0])
+    ax.set_aspect("equal")
+    xs, ys = _draw_context(ax, logs, world, plan)
+    box = _result_box(est)
+    xs += [float(ln.point[0]) for ln in located.lines]
+    ys += [float(ln.point[1]) for ln in located.lines]
+    if box is not None:
+        xs += [box[0], box[2]]
+        ys += [box[1], box[3]]
+    span = _limits(ax, xs, ys)
+    _draw_region(ax, est)
     _draw_lines(ax, located.lines, 1.5 * span)
     _draw_estimate(ax, est)
-    pad = 0.05 * span
-    ax.set_xlim(lo_x - pad, hi_x + pad)
-    ax.set_ylim(lo_y - pad, hi_y + pad)
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    status = "success" if est.success else f"no success: {est.reason}"
-    ax.set_title(f"{title}\n{status}, {est.lines_used} line(s) used" if title else status,
-                 fontsize=9)
-    ax.legend(loc="upper right", fontsize=7)
+    ax.set_title(_status(est, title), fontsize=9)
+    handles, _ = ax.get_legend_handles_labels()
+    side = fig.add_subplot(grid[0, 1])
+    side.axis("off")
+    side.legend(handles=handles + _region_handle(est), loc="upper left", fontsize=7,
+                borderaxespad=0.0)
+    if box is not None and max(box[2] - box[0], box[3] - box[1]) < ZOOM_BELOW * span:
+        _draw_zoom(fig.add_subplot(grid[1, 1]), located, world, box, span)
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)
+    fig.savefig(buf, format="png", dpi=dpi, bbox_inches="tight")
     return atomic_write_bytes(path, buf.getvalue())

@@ -30,7 +30,7 @@ TOL_M = 0.15  # accuracy asked of both estimators on noise-free logs
 REPO = Path(__file__).resolve().parents[1]
 HEADER = "robot,t,x,y,yaw,antenna,offset,rss_dbm"
 FIELDS = {"log", "success", "x", "y", "lines_used", "covariance", "error_ellipse_95",
-          "cep50_m", "reason", "estimator"}
+          "cep50_m", "reason", "estimator", "region", "region_area_m2", "posterior"}
 
 # (antenna, patrols, emitter inside the explicit region of robot `k`, k).  One emitter per
 # antenna: these test the pipeline and the command.  The accuracy claim over all of E_r is
