@@ -114,18 +114,28 @@ def _prior_support(world: Map | BaseGeometry | None, readings: Readings) -> Base
     return shapely.box(lo[0], lo[1], hi[0], hi[1])
 
 
-def _start_cells(support: BaseGeometry, n_cells: int) -> tuple[np.ndarray, np.ndarray]:
+def _start_cells(support: BaseGeometry, n_cells: int) -> tuple[np.ndarray, float, np.ndarray]:
+    """The first grid over the support's box: all centres, the side, and which centres
+    lie in the support."""
     x0, y0, x1, y1 = support.bounds
     h = math.sqrt(max((x1 - x0) * (y1 - y0), 1e-12) / n_cells)
-    xs = np.arange(x0 + h / 2, x1, h)
-    ys = np.arange(y0 + h / 2, y1, h)
+    xs = np.arange(x0 + h / 2, x1 + h / 2, h)
+    ys = np.arange(y0 + h / 2, y1 + h / 2, h)
     gx, gy = np.meshgrid(xs, ys)
     c = np.stack([gx.ravel(), gy.ravel()], axis=-1)
     keep = shapely.contains_xy(support, c[:, 0], c[:, 1])
     if not keep.any():  # a support thinner than a cell: its representative point
         p = support.representative_point()
-        return np.array([[p.x, p.y]]), np.array([h])
-    return c[keep], np.full(int(keep.sum()), h)
+        return np.array([[p.x, p.y]]), h, np.array([True])
+    return c, h, keep
+
+
+def _holding(centers: np.ndarray, sizes: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Which cells hold at least one of the points."""
+    if points.size == 0 or centers.size == 0:
+        return np.zeros(centers.shape[0], dtype=bool)
+    gap = np.max(np.abs(centers[None, :, :] - points[:, None, :]), axis=2)
+    return np.any(gap <= sizes[None, :] / 2.0 * 1.000001, axis=0)
 
 
 def _masses(logp: np.ndarray, sizes: np.ndarray) -> np.ndarray:
@@ -156,13 +166,15 @@ def _to_split(centers: np.ndarray, sizes: np.ndarray, logp: np.ndarray, mass: np
     return np.flatnonzero(pick & (sizes > _MIN_CELL_M))
 
 
-def _split(centers: np.ndarray, sizes: np.ndarray, idx: np.ndarray, support: BaseGeometry
-           ) -> tuple[np.ndarray, np.ndarray]:
+def _split(centers: np.ndarray, sizes: np.ndarray, idx: np.ndarray, support: BaseGeometry,
+           anchors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The four children of each cell ``idx`` whose centre lies in the support or that
+    hold an anchor (a mode next to an obstacle must keep its cell)."""
     q = sizes[idx] / 4.0
     off = np.array([[-1, -1], [1, -1], [-1, 1], [1, 1]], dtype=float)
     kids = (centers[idx][:, None, :] + off[None, :, :] * q[:, None, None]).reshape(-1, 2)
     ksz = np.repeat(sizes[idx] / 2.0, 4)
-    keep = shapely.contains_xy(support, kids[:, 0], kids[:, 1])
+    keep = shapely.contains_xy(support, kids[:, 0], kids[:, 1]) | _holding(kids, ksz, anchors)
     return kids[keep], ksz[keep]
 
 
@@ -216,11 +228,7 @@ def _starts(centers: np.ndarray, sizes: np.ndarray, logp: np.ndarray) -> np.ndar
 def _anchor_cells(centers: np.ndarray, sizes: np.ndarray, anchors: np.ndarray) -> np.ndarray:
     """Cells holding an anchor (a local maximum) that are still coarser than
     :data:`_ANCHOR_CELL_M`: a sharp mode must not hide between coarse cell centres."""
-    if anchors.size == 0:
-        return np.zeros(0, dtype=int)
-    gap = np.max(np.abs(centers[None, :, :] - anchors[:, None, :]), axis=2)
-    hold = gap <= sizes[None, :] / 2.0 * 1.000001
-    idx = np.flatnonzero(hold.any(axis=0))
+    idx = np.flatnonzero(_holding(centers, sizes, anchors))
     return idx[sizes[idx] > _ANCHOR_CELL_M]
 
 
@@ -228,12 +236,19 @@ def _refine(readings: Readings, support: BaseGeometry, seeds: np.ndarray, *, cre
             n_cells: int, min_cells: int, max_rounds: int
             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Cells, sizes and log-densities of the adaptive grid (module notes)."""
-    centers, sizes = _start_cells(support, n_cells)
+    grid, h, inside = _start_cells(support, n_cells)
+    centers, sizes = grid[inside], np.full(int(inside.sum()), h)
     logp = log_likelihood(readings, centers)
-    climbed = _climb(readings, _starts(centers, sizes, logp), float(sizes[0]) / 2.0,
+    climbed = _climb(readings, _starts(centers, sizes, logp), h / 2.0,
                      support) if readings.heard else np.zeros((0, 2))
     # Seeds (where the lines meet) mark modes too sharp for the first grid to see.
     anchors = np.concatenate([climbed, seeds]) if readings.heard else climbed
+    # A first-grid cell whose centre is off the support but which holds an anchor.
+    extra = grid[~inside & _holding(grid, np.full(grid.shape[0], h), anchors)]
+    if extra.size:
+        centers = np.concatenate([centers, extra])
+        sizes = np.concatenate([sizes, np.full(extra.shape[0], h)])
+        logp = np.concatenate([logp, log_likelihood(readings, extra)])
     for _ in range(max_rounds + 8):
         mass = _masses(logp, sizes)
         forced = _anchor_cells(centers, sizes, anchors)
@@ -243,7 +258,7 @@ def _refine(readings: Readings, support: BaseGeometry, seeds: np.ndarray, *, cre
         idx = forced if resolved else np.union1d(_to_split(centers, sizes, logp, mass), forced)
         if idx.size == 0:
             break
-        kids, ksz = _split(centers, sizes, idx, support)
+        kids, ksz = _split(centers, sizes, idx, support, anchors)
         keep = np.ones(centers.shape[0], dtype=bool)
         keep[idx] = False
         centers = np.concatenate([centers[keep], kids])
