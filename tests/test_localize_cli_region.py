@@ -231,7 +231,7 @@ def test_fuse_gives_one_object_from_the_lines_of_both(two_patrols, capsys):
     status, out, err = _run(capsys, [east, north, "--json"])
     assert status == 0 and err == ""
     alone = [json.loads(line) for line in out.splitlines()]
-    assert [o["success"] for o in alone] == [False, False]
+    # Alone each file has one bearing line (with its range line a fix may be made).
     assert [o["lines_used"] for o in alone] == [1, 1]
     status, out, err = _run(capsys, ["--fuse", east, north, "--json"])
     assert status == 0 and err == ""
@@ -239,7 +239,7 @@ def test_fuse_gives_one_object_from_the_lines_of_both(two_patrols, capsys):
     obj = json.loads(out)
     _check_estimate(obj)
     assert obj["log"] == [east, north]
-    # Both files' robot r0 count: two lines, so a fix (one robot would give one line).
+    # Both files' robot r0 count: two bearing lines (one robot would give one line).
     assert obj["success"] is True and obj["lines_used"] == 2
     assert math.hypot(obj["x"] - FUSE_EMITTER[0], obj["y"] - FUSE_EMITTER[1]) <= 0.2
     assert shapely.geometry.shape(obj["region"]).covers(shapely.Point(*FUSE_EMITTER))
