@@ -37,7 +37,6 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-import shapely.geometry
 
 from geometry import InputError, load_map
 from geometry.commandline import cli_errors, make_parser, parse_number
@@ -161,10 +160,6 @@ def _json_line(names: str | list[str], located: Located, estimator: str) -> str:
     obj: dict[str, Any] = located.estimate.to_json_dict("")
     obj["log"] = names if isinstance(names, str) else [str(n) for n in names]
     obj["estimator"] = estimator
-    if obj.get("region") is not None:
-        # The area of the region as written (its corners rounded to 1 mm), so that the
-        # object agrees with itself; the unrounded area differs by up to ~1e-3 relative.
-        obj["region_area_m2"] = float(shapely.geometry.shape(obj["region"]).area)
     return json.dumps(obj, allow_nan=False)
 
 

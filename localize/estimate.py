@@ -15,7 +15,7 @@ if TYPE_CHECKING:  # annotations only
 
     from geometry import Map
 
-__all__ = ["Estimate", "geojson_geometry", "inside", "verdict"]
+__all__ = ["Estimate", "inside", "rounded_geometry", "verdict"]
 
 _INSIDE_TOL_M = 1e-6
 
@@ -69,6 +69,7 @@ class Estimate:
         """The estimate object of ``docs/contracts.md``, plus ``cep50_m``, ``reason``,
         ``region`` (a GeoJSON geometry object or null), ``region_area_m2`` and
         ``posterior``; plain Python values, ready for ``json.dumps``."""
+        rounded = None if self.region is None else rounded_geometry(self.region)
         cov = None if self.covariance is None else [[float(v) for v in row]
                                                     for row in np.asarray(self.covariance)]
         return {
@@ -81,18 +82,19 @@ class Estimate:
             "error_ellipse_95": None if self.ellipse95 is None else dict(self.ellipse95),
             "cep50_m": None if self.cep50_m is None else float(self.cep50_m),
             "reason": str(self.reason),
-            "region": None if self.region is None else geojson_geometry(self.region),
-            "region_area_m2": (None if self.region_area_m2 is None
-                               else float(self.region_area_m2)),
+            "region": None if rounded is None else shapely.geometry.mapping(rounded),
+            # The area of the region as written (corners rounded to 1 mm), so that the
+            # object agrees with itself.
+            "region_area_m2": None if rounded is None else float(rounded.area),
             "posterior": (None if self.posterior is None
                           else {k: float(v) for k, v in self.posterior.items()}),
         }
 
 
-def geojson_geometry(geom: BaseGeometry, digits: int = 3) -> dict[str, Any]:
-    """A shapely geometry as a GeoJSON geometry object (map-frame metres), its coordinates
-    rounded to ``digits`` decimals (1 mm by default) so the JSON stays short."""
-    return shapely.geometry.mapping(shapely.set_precision(geom, 10.0 ** -digits))
+def rounded_geometry(geom: BaseGeometry, digits: int = 3) -> BaseGeometry:
+    """``geom`` with its coordinates on a grid of ``10**-digits`` metres (1 mm by
+    default), as the JSON writes it: short, and still a valid geometry."""
+    return shapely.set_precision(geom, 10.0 ** -digits)
 
 
 def inside(world: Map | BaseGeometry | None, x: float, y: float) -> bool:
