@@ -37,7 +37,6 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-
 from geometry import InputError, load_map
 from geometry.commandline import cli_errors, make_parser, parse_number
 from geometry.errors import describe
