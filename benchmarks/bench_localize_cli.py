@@ -65,7 +65,7 @@ def main() -> None:
         if len(rows) != len(files) or [r["log"] for r in rows] != files:
             sys.exit(f"expected {len(files)} JSON objects in input order, got {len(rows)}")
         print(f"| {Path(path).stem} | {args.estimator} | {len(files)} | {wall:.2f} s | "
-              f"{60.0 * len(files) / wall:.0f} | >= 1000 |", flush=True)
+              f"{60.0 * len(files) / wall:.0f} | >= 600 (with regions) |", flush=True)
 
 
 if __name__ == "__main__":

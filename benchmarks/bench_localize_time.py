@@ -1,8 +1,10 @@
-"""In-process time to localize one 4-robot log, robust and paper estimators.
+"""In-process time to localize one 4-robot log: robust lines alone, robust with the
+credible region, and the paper estimator.
 
 Simulates ``--logs`` one-lap logs (σ = 0.5 dB, protocol emitter draws, seeded) over a plan,
 then times ``localize.localize`` on each with one reused ``RobustSolver`` (the solver is
-compiled once, as a batch would do).  Prints the median and p90 per log.
+compiled once, as a batch would do).  Prints the median and p90 per log, against the
+targets: the line solve (``region=False``) <= 50 ms, with the region <= 100 ms.
 
     python benchmarks/bench_localize_time.py [benchmarks/plans/omni_tri_tri_sq_hex.yaml ...] [--logs 50]
 """
@@ -45,15 +47,18 @@ def main() -> None:
         rng = np.random.default_rng(0)
         logs = [RssLog.from_columns(simulate_log(plan, em, SimOptions(), rng=np.random.default_rng(j)))
                 for j, em in enumerate(draw_emitters(plan.world, args.logs, rng))]
-        for estimator in ("robust", "paper"):
+        for label, estimator, region, target in (("robust, lines only", "robust", False, 50),
+                                                 ("robust, with region", "robust", True, 100),
+                                                 ("paper", "paper", False, 50)):
             times = []
             for log in logs:
                 t0 = time.perf_counter()
-                localize(log, plan=plan, estimator=estimator, solver=solver)
+                localize(log, plan=plan, estimator=estimator, solver=solver, region=region)
                 times.append(time.perf_counter() - t0)
             q = statistics.quantiles(times, n=10)
-            print(f"| {Path(path).stem} | {estimator} | {len(logs)} | "
-                  f"{1e3 * statistics.median(times):.1f} ms | {1e3 * q[-1]:.1f} ms | <= 50 ms |")
+            print(f"| {Path(path).stem} | {label} | {len(logs)} | "
+                  f"{1e3 * statistics.median(times):.1f} ms | {1e3 * q[-1]:.1f} ms | "
+                  f"<= {target} ms |")
 
 
 if __name__ == "__main__":
