@@ -1,6 +1,6 @@
 """How a fix from lines and the posterior of the readings are made to agree: a fix
-outside the credible region is not a fix, and the reported covariance is never smaller
-than the posterior's in any direction."""
+outside the credible region is not a fix, and a kept fix's 95 % ellipse holds at least
+95 % of the posterior."""
 
 from __future__ import annotations
 
@@ -11,9 +11,9 @@ import shapely
 
 from .estimate import Estimate
 from .posterior import Posterior
-from .uncertainty import summaries
+from .uncertainty import CHI2_2_95, summaries
 
-__all__ = ["agree", "posterior_covariance"]
+__all__ = ["agree", "ellipse_scale", "posterior_covariance"]
 
 
 def posterior_covariance(post: Posterior, about: np.ndarray | None = None) -> np.ndarray:
@@ -43,10 +43,10 @@ def agree(estimate: Estimate, post: Posterior) -> Estimate:
         With ``region``, ``region_area_m2`` and ``posterior`` set.  A successful fix
         stays one only when its 95 % ellipse reaches the credible region (the two
         statements of where the emitter is overlap); else ``success`` is False with the
-        reason.  A kept fix reports the covariance ``Σ + (M − Σ)₊`` (the positive part of
-        the difference), ``M`` the posterior's second moment about the fix: at least the
-        lines' and at least the spread of the posterior about the fix in every direction,
-        so neither evidence is overstated.
+        reason.  A kept fix reports the lines' covariance, grown (never shrunk) until its
+        95 % ellipse about the fix holds 95 % of the posterior's mass
+        (:func:`ellipse_scale`): the two statements then agree, and neither evidence is
+        overstated.
     """
     out = replace(estimate, region=post.region, region_area_m2=post.region_area_m2,
                   posterior=post.summary())
@@ -58,9 +58,24 @@ def agree(estimate: Estimate, post: Posterior) -> Estimate:
         return replace(out, success=False, reason=(
             f"the lines' fix lies {gap:.2f} m outside the 95 % credible region of the "
             "readings"))
-    cov = np.asarray(estimate.covariance, dtype=float)
-    diff = posterior_covariance(post, np.array([estimate.x, estimate.y])) - cov
-    ev, vec = np.linalg.eigh(0.5 * (diff + diff.T))
-    merged = cov + (vec * np.maximum(ev, 0.0)) @ vec.T
-    ell, cep = summaries(merged)
-    return replace(out, covariance=merged, ellipse95=ell, cep50_m=cep)
+    cov = np.asarray(estimate.covariance, dtype=float) * ellipse_scale(
+        post, np.array([estimate.x, estimate.y]), np.asarray(estimate.covariance, dtype=float))
+    ell, cep = summaries(cov)
+    return replace(out, covariance=cov, ellipse95=ell, cep50_m=cep)
+
+
+def ellipse_scale(post: Posterior, centre: np.ndarray, cov: np.ndarray,
+                  level: float = 0.95) -> float:
+    """The factor (>= 1) by which ``cov`` must grow for its ``level`` ellipse about
+    ``centre`` to hold ``level`` of the posterior's mass: the weighted ``level``-quantile
+    of the cells' Mahalanobis distances over the χ²(2) quantile."""
+    try:
+        inv = np.linalg.inv(0.5 * (cov + cov.T))
+    except np.linalg.LinAlgError:
+        return 1.0
+    d = post.centers - centre
+    m2 = np.einsum("ij,jk,ik->i", d, inv, d)
+    order = np.argsort(m2, kind="stable")
+    k = int(np.searchsorted(np.cumsum(post.mass[order]), level * (1.0 - 1e-12)))
+    need = float(m2[order[min(k, order.size - 1)]]) / CHI2_2_95
+    return max(1.0, need) if np.isfinite(need) else 1.0
