@@ -1,0 +1,103 @@
+"""Tests of :mod:`localize.agreement`: a fix whose ellipse misses the credible region is
+demoted, and a kept fix reports at least the covariance of both the lines and the
+posterior."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import shapely
+
+from geometry import Patrol
+from localize import Estimate, RssLog
+from localize.agreement import agree, posterior_covariance
+from localize.posterior import posterior
+from localize.uncertainty import summaries
+
+from test_posterior import WORLD, sim_columns
+
+LOEWNER_TOL = 1e-12  # m², on the eigenvalues of a covariance difference
+TRUTH = (12.0, 7.0)
+POST = posterior(RssLog.from_columns(sim_columns(TRUTH, seed=1)), WORLD)
+SILENT = posterior(RssLog.from_columns(sim_columns(
+    (19.5, 19.5), seed=4, patrols=(Patrol("sq", (4.0, 4.0), 0.0, 2.0),))), WORLD)
+
+
+def fix(x, y, cov, *, success=True, reason="ok"):
+    ell, cep = summaries(np.asarray(cov, dtype=float))
+    return Estimate(success, x, y, 2, np.asarray(cov, dtype=float), ell, cep, reason)
+
+
+def rotated(major, minor, angle):
+    c, s = math.cos(angle), math.sin(angle)
+    r = np.array([[c, -s], [s, c]])
+    return r @ np.diag([major, minor]) @ r.T
+
+
+def test_the_posterior_covariance_is_symmetric_and_positive():
+    cov = posterior_covariance(POST)
+    np.testing.assert_allclose(cov, cov.T, rtol=0.0, atol=1e-15)
+    assert np.linalg.eigvalsh(cov).min() > 0.0
+    # The spread of a region of 0.01 m² is centimetres, not metres.
+    assert math.sqrt(np.trace(cov)) < 0.2
+
+
+def test_a_fix_far_outside_the_region_is_demoted():
+    est = fix(POST.x + 6.0, POST.y - 4.0, 0.04 * np.eye(2))
+    out = agree(est, POST)
+    assert out.success is False
+    assert "credible region" in out.reason
+    assert (out.x, out.y) == (est.x, est.y)  # the point is kept for the record
+    assert out.region is POST.region and out.region_area_m2 == POST.region_area_m2
+    assert out.posterior == POST.summary()
+
+
+def test_a_fix_whose_ellipse_reaches_the_region_is_kept():
+    # 0.5 m beside the region, with a 95 % ellipse of semi-major axis about 1.2 m.
+    x, y = POST.x + 0.5 + math.sqrt(POST.region_area_m2), POST.y
+    gap = POST.region.distance(shapely.Point(x, y))
+    est = fix(x, y, rotated(0.25, 0.01, 0.0))
+    assert 0.0 < gap < est.ellipse95["a_m"]
+    assert agree(est, POST).success is True
+
+
+@pytest.mark.parametrize("cov", [
+    1e-6 * np.eye(2),  # far tighter than the posterior
+    4.0 * np.eye(2),  # far looser
+    rotated(1.0, 1e-6, 0.6),  # looser along one direction, tighter across it
+    rotated(2e-4, 5e-5, -1.1),
+])
+def test_a_kept_fix_reports_at_least_both_covariances(cov):
+    est = fix(POST.x, POST.y, cov)
+    out = agree(est, POST)
+    assert out.success is True and out.reason == "ok"
+    merged = np.asarray(out.covariance)
+    for lower in (np.asarray(cov), posterior_covariance(POST)):
+        assert np.linalg.eigvalsh(merged - lower).min() >= -LOEWNER_TOL
+    ell, cep = summaries(merged)
+    assert out.ellipse95 == pytest.approx(ell, rel=1e-12)
+    assert out.cep50_m == pytest.approx(cep, rel=1e-12)
+
+
+def test_a_fix_looser_than_the_posterior_keeps_its_covariance():
+    cov = 4.0 * np.eye(2)
+    out = agree(fix(POST.x, POST.y, cov), POST)
+    np.testing.assert_allclose(out.covariance, cov, rtol=0.0, atol=1e-12)
+
+
+def test_no_fix_stays_no_fix_and_gets_the_region():
+    est = Estimate(False, None, None, 1, reason="1 line(s); at least 2 needed")
+    out = agree(est, POST)
+    assert out.success is False and out.reason == est.reason
+    assert out.region is POST.region
+    assert out.posterior == POST.summary()
+
+
+def test_a_posterior_that_heard_nothing_does_not_demote_a_fix():
+    assert not SILENT.heard
+    est = fix(19.0, 1.0, 0.04 * np.eye(2))
+    out = agree(est, SILENT)
+    assert out.success is True
+    assert out.posterior is None  # nothing compact to report
