@@ -47,7 +47,8 @@ _SPLIT_MASS = 0.99
 _MIN_CELL_M = 1e-3
 _EXCESS = 1.25
 _N_STARTS = 4  # local searches from the densest cells of the first grid
-_CLIMB_ROUNDS = 40
+_CLIMB_ROUNDS = 16
+_CLIMB_GAIN = 1e-3  # nats: smaller gains are a plateau, not a slope
 _CLIMB_STOP_M = 5e-3
 _ANCHOR_CELL_M = 0.02
 _MAX_CELLS = 40_000  # a bound on memory and time, far above what a log needs  # residuals this much above the model's variance call for more shadowing
@@ -113,18 +114,28 @@ def _prior_support(world: Map | BaseGeometry | None, readings: Readings) -> Base
     return shapely.box(lo[0], lo[1], hi[0], hi[1])
 
 
-def _start_cells(support: BaseGeometry, n_cells: int) -> tuple[np.ndarray, np.ndarray]:
+def _start_cells(support: BaseGeometry, n_cells: int) -> tuple[np.ndarray, float, np.ndarray]:
+    """The first grid over the support's box: all centres, the side, and which centres
+    lie in the support."""
     x0, y0, x1, y1 = support.bounds
     h = math.sqrt(max((x1 - x0) * (y1 - y0), 1e-12) / n_cells)
-    xs = np.arange(x0 + h / 2, x1, h)
-    ys = np.arange(y0 + h / 2, y1, h)
+    xs = np.arange(x0 + h / 2, x1 + h / 2, h)
+    ys = np.arange(y0 + h / 2, y1 + h / 2, h)
     gx, gy = np.meshgrid(xs, ys)
     c = np.stack([gx.ravel(), gy.ravel()], axis=-1)
     keep = shapely.contains_xy(support, c[:, 0], c[:, 1])
     if not keep.any():  # a support thinner than a cell: its representative point
         p = support.representative_point()
-        return np.array([[p.x, p.y]]), np.array([h])
-    return c[keep], np.full(int(keep.sum()), h)
+        return np.array([[p.x, p.y]]), h, np.array([True])
+    return c, h, keep
+
+
+def _holding(centers: np.ndarray, sizes: np.ndarray, points: np.ndarray) -> np.ndarray:
+    """Which cells hold at least one of the points."""
+    if points.size == 0 or centers.size == 0:
+        return np.zeros(centers.shape[0], dtype=bool)
+    gap = np.max(np.abs(centers[None, :, :] - points[:, None, :]), axis=2)
+    return np.any(gap <= sizes[None, :] / 2.0 * 1.000001, axis=0)
 
 
 def _masses(logp: np.ndarray, sizes: np.ndarray) -> np.ndarray:
@@ -155,20 +166,23 @@ def _to_split(centers: np.ndarray, sizes: np.ndarray, logp: np.ndarray, mass: np
     return np.flatnonzero(pick & (sizes > _MIN_CELL_M))
 
 
-def _split(centers: np.ndarray, sizes: np.ndarray, idx: np.ndarray, support: BaseGeometry
-           ) -> tuple[np.ndarray, np.ndarray]:
+def _split(centers: np.ndarray, sizes: np.ndarray, idx: np.ndarray, support: BaseGeometry,
+           anchors: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The four children of each cell ``idx`` whose centre lies in the support or that
+    hold an anchor (a mode next to an obstacle must keep its cell)."""
     q = sizes[idx] / 4.0
     off = np.array([[-1, -1], [1, -1], [-1, 1], [1, 1]], dtype=float)
     kids = (centers[idx][:, None, :] + off[None, :, :] * q[:, None, None]).reshape(-1, 2)
     ksz = np.repeat(sizes[idx] / 2.0, 4)
-    keep = shapely.contains_xy(support, kids[:, 0], kids[:, 1])
+    keep = shapely.contains_xy(support, kids[:, 0], kids[:, 1]) | _holding(kids, ksz, anchors)
     return kids[keep], ksz[keep]
 
 
 def _climb(readings: Readings, starts: np.ndarray, step: float, support: BaseGeometry
            ) -> np.ndarray:
     """Local maxima of the likelihood from each start: a compass search, all starts at
-    once, the step halved when no neighbour is better, down to :data:`_CLIMB_STOP_M`."""
+    once, the step grown after a move and halved when no neighbour is better, down to
+    :data:`_CLIMB_STOP_M`; the searches that converged within :data:`_CLIMB_ROUNDS`."""
     off = np.array([[1, 0], [-1, 0], [0, 1], [0, -1], [1, 1], [1, -1], [-1, 1], [-1, -1]],
                    dtype=float)
     pts = starts.copy()
@@ -185,18 +199,21 @@ def _climb(readings: Readings, starts: np.ndarray, step: float, support: BaseGeo
             cv[inside] = log_likelihood(readings, cand[inside])
         cv = cv.reshape(-1, off.shape[0])
         k = np.argmax(cv, axis=1)
-        better = cv[np.arange(k.size), k] > val[live]
+        better = cv[np.arange(k.size), k] > val[live] + _CLIMB_GAIN
         idx = np.flatnonzero(live)
         up = idx[better]
         pts[up] = cand.reshape(-1, off.shape[0], 2)[better, k[better]]
         val[up] = cv[better, k[better]]
+        # Longer strides along a ridge after a success, shorter after a failure.
+        steps[up] = np.minimum(steps[up] * 1.5, step)
         steps[idx[~better]] /= 2.0
-    return pts
+    # A search still striding after its rounds is on a broad slope that the grid
+    # resolves by itself; only converged ones mark sharp modes.
+    return pts[steps < _CLIMB_STOP_M]
 
 
-def _starts(centers: np.ndarray, sizes: np.ndarray, logp: np.ndarray, seeds: np.ndarray
-            ) -> np.ndarray:
-    """The densest first-grid cells, at least three cells apart, and the given seeds."""
+def _starts(centers: np.ndarray, sizes: np.ndarray, logp: np.ndarray) -> np.ndarray:
+    """The densest first-grid cells, at least three cells apart."""
     order = np.argsort(-logp, kind="stable")
     picked: list[np.ndarray] = []
     for i in order:
@@ -205,17 +222,13 @@ def _starts(centers: np.ndarray, sizes: np.ndarray, logp: np.ndarray, seeds: np.
             picked.append(c)
             if len(picked) == _N_STARTS:
                 break
-    return np.concatenate([np.array(picked).reshape(-1, 2), seeds.reshape(-1, 2)])
+    return np.array(picked).reshape(-1, 2)
 
 
 def _anchor_cells(centers: np.ndarray, sizes: np.ndarray, anchors: np.ndarray) -> np.ndarray:
     """Cells holding an anchor (a local maximum) that are still coarser than
     :data:`_ANCHOR_CELL_M`: a sharp mode must not hide between coarse cell centres."""
-    if anchors.size == 0:
-        return np.zeros(0, dtype=int)
-    gap = np.max(np.abs(centers[None, :, :] - anchors[:, None, :]), axis=2)
-    hold = gap <= sizes[None, :] / 2.0 * 1.000001
-    idx = np.flatnonzero(hold.any(axis=0))
+    idx = np.flatnonzero(_holding(centers, sizes, anchors))
     return idx[sizes[idx] > _ANCHOR_CELL_M]
 
 
@@ -223,10 +236,19 @@ def _refine(readings: Readings, support: BaseGeometry, seeds: np.ndarray, *, cre
             n_cells: int, min_cells: int, max_rounds: int
             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Cells, sizes and log-densities of the adaptive grid (module notes)."""
-    centers, sizes = _start_cells(support, n_cells)
+    grid, h, inside = _start_cells(support, n_cells)
+    centers, sizes = grid[inside], np.full(int(inside.sum()), h)
     logp = log_likelihood(readings, centers)
-    anchors = _climb(readings, _starts(centers, sizes, logp, seeds), float(sizes[0]) / 2.0,
+    climbed = _climb(readings, _starts(centers, sizes, logp), h / 2.0,
                      support) if readings.heard else np.zeros((0, 2))
+    # Seeds (where the lines meet) mark modes too sharp for the first grid to see.
+    anchors = np.concatenate([climbed, seeds]) if readings.heard else climbed
+    # A first-grid cell whose centre is off the support but which holds an anchor.
+    extra = grid[~inside & _holding(grid, np.full(grid.shape[0], h), anchors)]
+    if extra.size:
+        centers = np.concatenate([centers, extra])
+        sizes = np.concatenate([sizes, np.full(extra.shape[0], h)])
+        logp = np.concatenate([logp, log_likelihood(readings, extra)])
     for _ in range(max_rounds + 8):
         mass = _masses(logp, sizes)
         forced = _anchor_cells(centers, sizes, anchors)
@@ -236,7 +258,7 @@ def _refine(readings: Readings, support: BaseGeometry, seeds: np.ndarray, *, cre
         idx = forced if resolved else np.union1d(_to_split(centers, sizes, logp, mass), forced)
         if idx.size == 0:
             break
-        kids, ksz = _split(centers, sizes, idx, support)
+        kids, ksz = _split(centers, sizes, idx, support, anchors)
         keep = np.ones(centers.shape[0], dtype=bool)
         keep[idx] = False
         centers = np.concatenate([centers[keep], kids])
@@ -293,7 +315,9 @@ def posterior(logs: RssLog | Sequence[RssLog], world: Map | BaseGeometry | None 
     credible
         Probability of the credible region, in (0, 1).
     seeds
-        (K, 2) points where a mode may lie (a line fix): local searches start there too.
+        (K, 2) points where a sharp mode may lie (a line fix, where lines meet): the grid
+        is refined to :data:`_ANCHOR_CELL_M` about each, so that no narrow mode goes
+        unseen between the first grid's cell centres.
     n_cells, min_cells, max_rounds
         Cells of the first grid over the support; cells the credible set must hold to be
         resolved; most rounds of refinement.
