@@ -74,7 +74,9 @@ def test_a_kept_fix_reports_at_least_both_covariances(cov):
     out = agree(est, POST)
     assert out.success is True and out.reason == "ok"
     merged = np.asarray(out.covariance)
-    for lower in (np.asarray(cov), posterior_covariance(POST)):
+    about = np.array([est.x, est.y])
+    # The posterior's second moment about the fix is at least its covariance (about its mean).
+    for lower in (np.asarray(cov), posterior_covariance(POST), posterior_covariance(POST, about)):
         assert np.linalg.eigvalsh(merged - lower).min() >= -LOEWNER_TOL
     ell, cep = summaries(merged)
     assert out.ellipse95 == pytest.approx(ell, rel=1e-12)
