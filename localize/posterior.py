@@ -8,15 +8,15 @@ The prior is uniform over the map's free space (or, without a map, over the read
 bounding box grown by :data:`NO_MAP_MARGIN_M`).  The likelihood is that of
 :mod:`localize.readings_model`.  The posterior is evaluated on an adaptive grid: square
 cells over the map, each cell's mass its density at the centre times its area; the cells
-that hold the top 99.9 % of the mass, and their neighbours, are split in four until the
+that hold the top 99 % of the mass, and their neighbours, are split in four until the
 95 % credible set holds at least ``min_cells`` cells (the set is then resolved), down to
 millimetre cells.  The region is the union of the cells of the credible set (the
 highest-density cells holding 95 % of the mass), clipped to the free space.
 
-The shadowing the model allows for is checked against the readings: when the residuals
-at the maximum-a-posteriori point are larger than the model's variance, the excess is
-taken as shadowing (correlated over ``shadowing_corr_m``) and the posterior is computed
-again with it.
+The model's noise is checked against the readings: when the residuals at the
+maximum-a-posteriori point are larger than the model's variance (beyond three standard
+errors of their χ² spread), the excess is taken as shadowing (correlated over
+``shadowing_corr_m``) and the posterior is computed again.
 """
 
 from __future__ import annotations
@@ -45,13 +45,12 @@ __all__ = ["NO_MAP_MARGIN_M", "Posterior", "posterior"]
 NO_MAP_MARGIN_M = 20.0
 _SPLIT_MASS = 0.99
 _MIN_CELL_M = 1e-3
-_EXCESS = 1.25
 _N_STARTS = 4  # local searches from the densest cells of the first grid
 _CLIMB_ROUNDS = 16
 _CLIMB_GAIN = 1e-3  # nats: smaller gains are a plateau, not a slope
 _CLIMB_STOP_M = 5e-3
 _ANCHOR_CELL_M = 0.02
-_MAX_CELLS = 40_000  # a bound on memory and time, far above what a log needs  # residuals this much above the model's variance call for more shadowing
+_MAX_CELLS = 40_000  # a bound on memory and time, far above what a log needs
 
 
 @dataclass(frozen=True, eq=False)
@@ -267,11 +266,14 @@ def _refine(readings: Readings, support: BaseGeometry, seeds: np.ndarray, *, cre
     return centers, sizes, logp
 
 
-def _residual_excess(readings: Readings, x: float, y: float) -> float:
-    """Mean squared residual at ``(x, y)`` beyond the model's variance, dB² (>= 0)."""
-    r = readings
-    if int(r.present.sum()) < 3:
-        return 0.0
+def _noise_check(readings: Readings, x: float, y: float) -> ModelOptions | None:
+    """The reading model the residuals at ``(x, y)`` call for, or None when they agree
+    with it: their mean standardized square beyond 3 standard errors of its χ² spread
+    above 1 adds the excess as shadowing."""
+    r, opt = readings, readings.options
+    n = int(r.present.sum())
+    if n < 5:
+        return None
     shape, var = shape_and_variance(r, np.array([[x, y]]))
     shape, var = shape[0], var[0]
     p = r.present
@@ -282,9 +284,12 @@ def _residual_excess(readings: Readings, x: float, y: float) -> float:
             lev[k] = float(np.average(r.value[m] - shape[m], weights=1.0 / var[m]))
     res = r.value[p] - shape[p] - lev[r.level[p]]
     ratio = float(np.mean(res ** 2 / var[p]))
-    if ratio <= _EXCESS:
-        return 0.0
-    return float(np.mean(res ** 2) - np.mean(var[p]))
+    band = 3.0 * math.sqrt(2.0 / max(n - 3, 1))
+    if ratio > 1.0 + band:
+        excess = float(np.mean(res ** 2) - np.mean(var[p]))
+        if excess > 0.0:
+            return replace(opt, shadowing_db=math.sqrt(opt.shadowing_db ** 2 + excess))
+    return None
 
 
 def _region(centers: np.ndarray, sizes: np.ndarray, idx: np.ndarray, support: BaseGeometry
@@ -353,15 +358,15 @@ def posterior(logs: RssLog | Sequence[RssLog], world: Map | BaseGeometry | None 
     kw = dict(credible=credible, n_cells=n_cells, min_cells=min_cells, max_rounds=max_rounds)
     centers, sizes, logp = _refine(readings, support, seeds, **kw)
     best = int(np.argmax(logp))
-    excess = _residual_excess(readings, *centers[best]) if readings.heard else 0.0
-    if excess > 0.0:
-        opt = replace(options, shadowing_db=math.sqrt(options.shadowing_db ** 2 + excess))
-        readings = bin_readings(logs, opt)
+    better = _noise_check(readings, *centers[best]) if readings.heard else None
+    if better is not None:
+        readings = bin_readings(logs, better)
         centers, sizes, logp = _refine(readings, support, seeds, **kw)
         best = int(np.argmax(logp))
     mass = _masses(logp, sizes)
     idx = _credible(logp, mass, credible)
-    region = _region(centers, sizes, idx, support)
+    # Heard nothing: every place explains the silence, the region is the whole support.
+    region = _region(centers, sizes, idx, support) if readings.heard else support
     x, y = (float(v) for v in centers[best])
     dist = np.hypot(centers[:, 0] - x, centers[:, 1] - y)
     order = np.argsort(dist, kind="stable")

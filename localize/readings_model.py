@@ -15,8 +15,9 @@ value from the received readings.
 
 The error ``e`` has variance ``σ_n²/c + σ_s² + (20/ln10 · σ_xy/d)² + (Gr'(θ)·σ_yaw)²``:
 receiver noise averaged over the ``c`` readings of a bin, shadowing, and the logged
-position and heading jitter (estimated from the log's own poses) carried through the
-model.  Shadowing is correlated over ``ℓ`` metres (``exp(−r/ℓ)``), so bins near one
+position and heading jitter carried through the model.  The receiver noise, the position
+and the heading jitter are measured on the log itself (the scatter of second differences
+of consecutive readings and poses, which smooth profiles and paths hardly move).  Shadowing is correlated over ``ℓ`` metres (``exp(−r/ℓ)``), so bins near one
 another share it; each bin's log-likelihood is divided by its design effect
 ``1 + Σ_j ρ_bj`` (the sum of its correlations with the other bins), which keeps a long
 run of correlated readings from counting as many independent ones.
@@ -53,7 +54,9 @@ _NEIGHBOUR_S = 10.0  # how far in time a missing reading's neighbours may be
 _Q_RANGE = (0.01, 0.9)
 _MISSING_SPAN = 4.0  # a bin of missing readings spans this many bins of received ones
 _NEWTON = 1
-_CHUNK = 1024  # candidate points per block of the likelihood (memory, not speed)
+_CHUNK = 1024
+_MIN_NOISE_SAMPLES = 20
+_MIN_NOISE_DB = 0.01  # a receiver is never taken to be cleaner than this  # candidate points per block of the likelihood (memory, not speed)
 
 
 @dataclass(frozen=True)
@@ -63,7 +66,9 @@ class ModelOptions:
     Attributes
     ----------
     noise_db
-        Receiver noise standard deviation of one reading, dB, > 0.
+        Receiver noise standard deviation of one reading, dB, > 0: used for a log too
+        short to measure its own (:func:`bin_readings` measures each log's noise from the
+        scatter of consecutive readings).
     shadowing_db
         Standard deviation of the shadowing to allow for, dB, >= 0 (raised from the
         residuals by :func:`localize.posterior.posterior` when they call for more).
@@ -131,6 +136,8 @@ class Readings:
         (N,) the sensitivity (dBm) and dropout share of the bin's log.
     pose_sigma, yaw_sigma
         (N,) position (m) and heading (rad) jitter of the bin's robot.
+    noise
+        (N,) receiver noise of one reading of the bin's log, dB.
     options
         The :class:`ModelOptions` they were built with.
     """
@@ -148,6 +155,7 @@ class Readings:
     dropout: np.ndarray
     pose_sigma: np.ndarray
     yaw_sigma: np.ndarray
+    noise: np.ndarray
     options: ModelOptions
 
     def __len__(self) -> int:
@@ -196,6 +204,22 @@ def _robot_jitter(log: RssLog, rows: np.ndarray) -> tuple[float, float]:
     return pos, _jitter(np.unwrap(log.yaw[r]))
 
 
+def _log_noise(log: RssLog, series: list[np.ndarray], nominal: float) -> float:
+    """The log's receiver noise (dB): the scatter of the second differences of
+    consecutive received readings, which a smooth profile (and smooth shadowing) hardly
+    moves; ``nominal`` when fewer than :data:`_MIN_NOISE_SAMPLES` are at hand."""
+    d2 = []
+    for rows in series:
+        v = log.rss[rows]
+        ok = np.isfinite(v)
+        run = ok[2:] & ok[1:-1] & ok[:-2]
+        d2.append((v[2:] - 2.0 * v[1:-1] + v[:-2])[run])
+    d = np.concatenate(d2) if d2 else np.zeros(0)
+    if d.size < _MIN_NOISE_SAMPLES:
+        return nominal
+    return max(float(_MAD * np.median(np.abs(d)) / math.sqrt(6.0)), _MIN_NOISE_DB)
+
+
 def _dropout(log: RssLog, series: list[np.ndarray], floor: float) -> float:
     """Share of readings missing where their received neighbours were strong."""
     strong_missing = strong_present = 0
@@ -222,7 +246,8 @@ def _dropout(log: RssLog, series: list[np.ndarray], floor: float) -> float:
 def _bins_of_series(log: RssLog, rows: np.ndarray, omni: bool, opt: ModelOptions
                     ) -> np.ndarray:
     """Bin index (0, 1, ...) of each row of one antenna's series, time order: a new bin
-    where reception starts or stops, or the path or boresight has moved a bin's span."""
+    where reception starts or stops, or the path or boresight has moved a bin's span;
+    directional received readings are binned one by one."""
     x, y = log.x[rows], log.y[rows]
     step = np.r_[0.0, np.hypot(np.diff(x), np.diff(y))]
     s = np.cumsum(step)
@@ -240,6 +265,10 @@ def _bins_of_series(log: RssLog, rows: np.ndarray, omni: bool, opt: ModelOptions
     new[0] = True
     for k in key:
         new[1:] |= k[1:] != k[:-1]
+    if not omni:
+        # A directional pattern is too steep to average in dB over a bin (the mean of a
+        # bin shifted a noise-free maximum by 4 cm): each received reading alone.
+        new[1:] |= ok[1:]
     return np.cumsum(new) - 1
 
 
@@ -258,6 +287,7 @@ def _log_bins(log: RssLog, opt: ModelOptions, level0: int) -> tuple[dict[str, np
     ok_all = np.isfinite(log.rss)
     sens = float(np.min(log.rss[ok_all])) if ok_all.any() else -math.inf
     q = _dropout(log, [s[2] for s in series], sens + _STRONG_DB)
+    noise = _log_noise(log, [s[2] for s in series], opt.noise_db)
     robots = {r: k for k, r in enumerate(log.robots())}
     jit = {r: _robot_jitter(log, log.rows_of(r)) for r in robots}
     cols: dict[str, list[np.ndarray]] = {k: [] for k in (
@@ -286,6 +316,7 @@ def _log_bins(log: RssLog, opt: ModelOptions, level0: int) -> tuple[dict[str, np
     out = {k: np.concatenate(v) for k, v in cols.items()}
     out["sens"] = np.full(out["x"].size, sens)
     out["q"] = np.full(out["x"].size, q)
+    out["noise"] = np.full(out["x"].size, noise)
     return out, (1 if opt.shared_level else len(robots))
 
 
@@ -342,14 +373,14 @@ def bin_readings(logs: RssLog | Sequence[RssLog], options: ModelOptions = ModelO
         parts.append(cols)
         level0 += n_lev
     keys = ("x", "y", "b", "dir", "present", "value", "count", "level", "pose", "yaw",
-            "sens", "q")
+            "sens", "q", "noise")
     c = {k: (np.concatenate([p[k] for p in parts]) if parts else np.zeros(0)) for k in keys}
     xy = np.stack([c["x"], c["y"]], axis=-1) if parts else np.zeros((0, 2))
-    var = options.noise_db ** 2 / np.maximum(c["count"], 1.0) if parts else np.zeros(0)
+    var = c["noise"] ** 2 / np.maximum(c["count"], 1.0) if parts else np.zeros(0)
     return Readings(xy, c["b"], c["dir"].astype(bool), c["present"].astype(bool), c["value"],
                     c["count"], c["level"].astype(int), level0,
                     _design_weights(xy, var, options), c["sens"], c["q"], c["pose"],
-                    c["yaw"], options)
+                    c["yaw"], c["noise"], options)
 
 
 def shape_and_variance(r: Readings, pts: np.ndarray, idx: np.ndarray | None = None, *,
@@ -364,7 +395,8 @@ def shape_and_variance(r: Readings, pts: np.ndarray, idx: np.ndarray | None = No
     dy = pts[:, None, 1] - xy[None, :, 1]
     d2 = np.maximum(dx * dx + dy * dy, opt.min_distance_m ** 2)
     shape = (-0.5 * _DB20) * np.log(d2)
-    noise = opt.noise_db ** 2 / count if averaged else np.full(count.shape, opt.noise_db ** 2)
+    n2 = r.noise[sel] ** 2
+    noise = n2 / count if averaged else n2
     var = np.broadcast_to(noise + opt.shadowing_db ** 2, d2.shape)
     if np.any(pose > 0):
         var = var + (_DB20 * pose) ** 2 / d2

@@ -14,11 +14,10 @@ from geometry import Patrol
 from localize import Estimate, RssLog
 from localize.agreement import agree, posterior_covariance
 from localize.posterior import posterior
-from localize.uncertainty import summaries
+from localize.uncertainty import CHI2_2_95, summaries
 
 from test_posterior import WORLD, sim_columns
 
-LOEWNER_TOL = 1e-12  # m², on the eigenvalues of a covariance difference
 TRUTH = (12.0, 7.0)
 POST = posterior(RssLog.from_columns(sim_columns(TRUTH, seed=1)), WORLD)
 SILENT = posterior(RssLog.from_columns(sim_columns(
@@ -69,15 +68,25 @@ def test_a_fix_whose_ellipse_reaches_the_region_is_kept():
     rotated(1.0, 1e-6, 0.6),  # looser along one direction, tighter across it
     rotated(2e-4, 5e-5, -1.1),
 ])
-def test_a_kept_fix_reports_at_least_both_covariances(cov):
+def test_a_kept_fix_ellipse_holds_95_percent_of_the_posterior(cov):
     est = fix(POST.x, POST.y, cov)
     out = agree(est, POST)
     assert out.success is True and out.reason == "ok"
     merged = np.asarray(out.covariance)
+    # The lines' covariance, only grown: a scalar multiple >= 1 of it.
+    scale = float(merged[0, 0] / np.asarray(cov)[0, 0])
+    assert scale >= 1.0 - 1e-12
+    np.testing.assert_allclose(merged, scale * np.asarray(cov), rtol=1e-12, atol=0.0)
     about = np.array([est.x, est.y])
-    # The posterior's second moment about the fix is at least its covariance (about its mean).
-    for lower in (np.asarray(cov), posterior_covariance(POST), posterior_covariance(POST, about)):
-        assert np.linalg.eigvalsh(merged - lower).min() >= -LOEWNER_TOL
+
+    def held(c):
+        d = POST.centers - about
+        m2 = np.einsum("ij,jk,ik->i", d, np.linalg.inv(c), d)
+        return float(POST.mass[m2 <= CHI2_2_95 * (1.0 + 1e-9)].sum())
+
+    assert held(merged) >= 0.95 - 1e-9
+    if scale > 1.0 + 1e-9:  # grown no more than needed
+        assert held(merged / 1.01) < 0.95
     ell, cep = summaries(merged)
     assert out.ellipse95 == pytest.approx(ell, rel=1e-12)
     assert out.cep50_m == pytest.approx(cep, rel=1e-12)

@@ -143,13 +143,6 @@ def test_rotating_an_omni_scene_moves_the_point_and_the_region(dx, dy, angle):
     _assert_moved_with("omni", dx, dy, angle)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "the residual check fires on chance: at the first pass's point of the moved scene the "
-    "mean squared standardized residual crosses 1.25, 0.22 dB of shadowing is added, and "
-    "its design effect (about 15 for 0.2-0.5 dB over 5 m) divides every bin's "
-    "log-likelihood: the region grows from 0.55 m² to 9.1 m² (in 7 of 40 noise-only logs "
-    "of test_the_region_holds_the_truth_in_most_small_omni_trials the check fires, and "
-    "their regions are 3 to 35 times those with the same shadowing uncorrelated)"))
 def test_a_moved_scene_keeps_its_residual_check():
     dx, dy, angle = 41.76424148326532, -26.652373133834818, 0.4946132930675121
     base = posterior(RssLog.from_columns(_SCENES["omni"]), WORLD)
@@ -174,19 +167,15 @@ def _outside_T_case(truth, noise_db):
     return log
 
 
-_MISMATCH = ("the censored silence with the model's 0.5 dB noise: at the truth the "
-             "received readings fit exactly (-2e-5) but the missing ones just below the "
-             "sensitivity cost about log 0.5 each (-17.5 in all, against -10.4 at the point "
-             "1.2 m nearer the patrols), so too-clean silence pulls the region towards the "
-             "robots; with noise_db=0.05 it holds the truth")
-
-
+# (16, 10) once failed with the nominal 0.5 dB noise: silence just below the sensitivity,
+# too clean for that noise, pulled the region 1.2 m towards the robots; each log's noise
+# is now measured on its own readings.
 @pytest.mark.parametrize("truth,noise_db", [
     ((15.0, 6.0), 0.0),
     ((15.0, 6.0), 0.01),
     ((17.0, 14.0), 0.01),
-    pytest.param((16.0, 10.0), 0.0, marks=pytest.mark.xfail(strict=True, reason=_MISMATCH)),
-    pytest.param((16.0, 10.0), 0.01, marks=pytest.mark.xfail(strict=True, reason=_MISMATCH)),
+    ((16.0, 10.0), 0.0),
+    ((16.0, 10.0), 0.01),
 ])
 def test_a_noise_free_emitter_outside_T_lies_inside_its_region(truth, noise_db):
     post = posterior(_outside_T_case(truth, noise_db), WIDE)
@@ -222,10 +211,6 @@ def test_a_never_heard_emitter_has_no_compact_posterior():
     assert post.summary() is None
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "a flat posterior (nothing heard) has every cell tied; _credible takes them in grid "
-    "order until 95 % of the mass, so the region drops the map's northern strip "
-    "(north of y = 18.8 here): 91 % of the free area, not the whole free map"))
 def test_a_never_heard_emitter_has_a_region_covering_the_free_map():
     post = _never_heard()
     assert post.region_area_m2 == pytest.approx(WORLD.free.area, rel=0.01)
