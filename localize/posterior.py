@@ -367,7 +367,14 @@ def posterior(logs: RssLog | Sequence[RssLog], world: Map | BaseGeometry | None 
     idx = _credible(logp, mass, credible)
     # Heard nothing: every place explains the silence, the region is the whole support.
     region = _region(centers, sizes, idx, support) if readings.heard else support
-    x, y = (float(v) for v in centers[best])
+    top = centers[best]
+    if readings.heard:
+        # The densest cell's centre, climbed to the maximum within the cell's reach: a
+        # point of the posterior, not of the grid.
+        peak = _climb(readings, top[None, :], float(sizes[best]) / 2.0, support)
+        if peak.size and log_likelihood(readings, peak)[0] >= logp[best]:
+            top = peak[0]
+    x, y = (float(v) for v in top)
     dist = np.hypot(centers[:, 0] - x, centers[:, 1] - y)
     order = np.argsort(dist, kind="stable")
     k = int(np.searchsorted(np.cumsum(mass[order]), credible * (1.0 - 1e-12)))

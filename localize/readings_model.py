@@ -246,8 +246,7 @@ def _dropout(log: RssLog, series: list[np.ndarray], floor: float) -> float:
 def _bins_of_series(log: RssLog, rows: np.ndarray, omni: bool, opt: ModelOptions
                     ) -> np.ndarray:
     """Bin index (0, 1, ...) of each row of one antenna's series, time order: a new bin
-    where reception starts or stops, or the path or boresight has moved a bin's span;
-    directional received readings are binned one by one."""
+    where reception starts or stops, or the path or boresight has moved a bin's span."""
     x, y = log.x[rows], log.y[rows]
     step = np.r_[0.0, np.hypot(np.diff(x), np.diff(y))]
     s = np.cumsum(step)
@@ -265,10 +264,6 @@ def _bins_of_series(log: RssLog, rows: np.ndarray, omni: bool, opt: ModelOptions
     new[0] = True
     for k in key:
         new[1:] |= k[1:] != k[:-1]
-    if not omni:
-        # A directional pattern is too steep to average in dB over a bin (the mean of a
-        # bin shifted a noise-free maximum by 4 cm): each received reading alone.
-        new[1:] |= ok[1:]
     return np.cumsum(new) - 1
 
 

@@ -84,17 +84,15 @@ def test_the_same_inputs_give_the_same_posterior():
 
 _SCENES = {"omni": sim_columns((3.0, 15.0), seed=2),
            "directional": sim_columns((12.0, 7.0), kind="directional", seed=1)}
-# The model's noise is set above the logs' 0.5 dB so that the residual check never fires
-# (its mean squared standardized residual is about 0.25): these tests are about the grid.
-# The check's own jump is test_a_moved_scene_keeps_its_residual_check below.
-_LOOSE = ModelOptions(noise_db=1.0)
+# These tests are about the grid; the residual check's own behaviour under a move is
+# test_a_moved_scene_keeps_its_residual_check below.
+_LOOSE = ModelOptions()
 _BASE = {k: posterior(RssLog.from_columns(c), WORLD, options=_LOOSE) for k, c in _SCENES.items()}
 # The grid is laid over the map's bounding box; a moved scene is cut into other cells (by
 # rounding after a translation, by their orientation after a rotation), so the points
 # agree to a share of the posterior's size, and the regions' edges to a few of their cells.
 MAP_TOL = 0.25  # times radius95_m, plus 1 cm (a flat top moves its densest cell)
 EDGE_CELLS = 2.5  # each region lies within this many of its largest cells (plus 1 cm)
-AREA_TOL = 0.2  # relative: the directional region is a few dozen millimetre cells
 
 
 def _largest_cell(post) -> float:
@@ -122,9 +120,11 @@ def _assert_moved_with(kind, dx, dy, angle):
     c, s = math.cos(angle), math.sin(angle)
     ex, ey = c * base.x - s * base.y + dx, s * base.x + c * base.y + dy
     assert math.hypot(post.x - ex, post.y - ey) <= MAP_TOL * base.radius95_m + 0.01
-    assert post.region_area_m2 == pytest.approx(base.region_area_m2, rel=AREA_TOL)
     expected = moved(base.region, dx, dy, angle)
     tol = EDGE_CELLS * max(_largest_cell(base), _largest_cell(post)) + 0.01
+    # The areas differ by at most a band of the edge tolerance along the outline.
+    band = tol * 0.5 * (base.region.length + post.region.length)
+    assert abs(post.region_area_m2 - base.region_area_m2) <= band
     assert _reach_beyond(post.region, expected) <= tol
     assert _reach_beyond(expected, post.region) <= tol
 
@@ -136,7 +136,7 @@ def test_translating_the_scene_moves_the_point_and_the_region(dx, dy, kind):
     _assert_moved_with(kind, dx, dy, 0.0)
 
 
-@settings(max_examples=10, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(dx=st.floats(-50.0, 50.0), dy=st.floats(-50.0, 50.0),
        angle=st.floats(0.0, 2.0 * math.pi))
 def test_rotating_an_omni_scene_moves_the_point_and_the_region(dx, dy, angle):
@@ -148,7 +148,10 @@ def test_a_moved_scene_keeps_its_residual_check():
     base = posterior(RssLog.from_columns(_SCENES["omni"]), WORLD)
     post = posterior(moved_log(_SCENES["omni"], dx, dy, angle), moved(WORLD.free, dx, dy, angle))
     assert post.shadowing_db == pytest.approx(base.shadowing_db, abs=0.05)
-    assert post.region_area_m2 == pytest.approx(base.region_area_m2, rel=AREA_TOL)
+    # The regions' areas agree to the band their cells allow (as in _assert_moved_with).
+    tol = EDGE_CELLS * max(_largest_cell(base), _largest_cell(post)) + 0.01
+    band = tol * 0.5 * (base.region.length + post.region.length)
+    assert abs(post.region_area_m2 - base.region_area_m2) <= band
 
 
 # --- the issue's test: outside T, and never heard ---------------------------------------
