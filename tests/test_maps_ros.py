@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import math
 import runpy
-import time
 from pathlib import Path
 
 import numpy as np
@@ -143,8 +142,8 @@ def test_ros_free_space_matches_pixel_union(tmp_path: Path, seed: int) -> None:
     assert rebuilt.area == pytest.approx(m.area, rel=1e-9)
 
 
-@pytest.mark.slow  # a 1000 x 1000 raster; timings in docs/notes-geometry.md
-def test_ros_large_image_is_fast(tmp_path: Path) -> None:
+@pytest.mark.slow  # a 1000 x 1000 raster; its timing: benchmarks/bench_speed_checks.py
+def test_ros_large_image_reads(tmp_path: Path) -> None:
     rng = np.random.default_rng(7)
     pixels = np.full((1000, 1000), 254, dtype=np.uint8)
     for _ in range(300):
@@ -153,10 +152,7 @@ def test_ros_large_image_is_fast(tmp_path: Path) -> None:
         pixels[r:r + h, c:c + w] = 0
     pixels[rng.random((1000, 1000)) < 0.01] = 205  # scanner speckle
     path = write_ros(tmp_path, pixels, resolution=0.05)
-    start = time.perf_counter()
     m = load_ros_map(path)
-    elapsed = time.perf_counter() - start
-    assert elapsed < 2.0
     assert m.free.is_valid
     assert m.area <= (pixels == 254).sum() * 0.05 ** 2 + 1e-6
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 import pytest
@@ -281,16 +280,12 @@ def test_batch_omni_has_no_turn_lines():
     assert np.isfinite(d[:, 0::2]).sum() > 100
 
 
-@pytest.mark.slow
-def test_batch_speed_hexagon_3000_emitters():
+@pytest.mark.slow  # its timing: benchmarks/bench_speed_checks.py
+def test_batch_hexagon_3000_emitters():
     patrol = Patrol("hex", (0.0, 0.0), 0.0, 12.0)
     emitters = np.random.default_rng(3).uniform(-30, 30, (3000, 2))
-    _batch(patrol, emitters[:10], "directional")  # warm-up
-    t0 = time.perf_counter()
     d, _ = _batch(patrol, emitters, "directional")
-    elapsed = time.perf_counter() - t0
     assert d.shape == (3000, 24)
-    assert elapsed < 2.0
 
 
 # ---------------------------------------------------------------- count_independent
