@@ -4,8 +4,12 @@ The chain, one log at a time: :func:`read_log` (validated CSV) → :func:`segmen
 (edge and turn runs per antenna) → bearing lines (:func:`paper_lines`, the paper's raw
 maxima, or :func:`robust_lines`, model-fitted peaks with :class:`PeakOptions`) →
 :func:`paper_estimate` or :class:`RobustSolver` (robust weighted least squares inside the
-map) → :class:`Estimate`.  :func:`localize` runs the whole chain; ``localize-emitter``
-(:mod:`localize.cli`) is the command; :func:`draw_located` draws one result.
+map, with the :class:`HalfPlane` of rising profiles, :func:`robust_evidence`) →
+:class:`Estimate`; beside the lines, :func:`localize.posterior.posterior` (with the
+reading model of :class:`ModelOptions`; the module keeps its name) gives the 95 % credible region of every log, fix or not, and
+:func:`localize.agreement.agree` makes a fix and the region agree.  :func:`localize` runs the
+whole chain, for one log or several fused; ``localize-emitter`` (:mod:`localize.cli`) is the
+command; :func:`draw_located` draws one result.
 
 ``localize`` imports only :mod:`geometry` from this project (never ``planner``,
 ``objectives`` or ``studies``).
@@ -16,12 +20,14 @@ from __future__ import annotations
 from typing import Any
 
 from .estimate import Estimate
-from .lines import BearingLine, PeakFit
+from .lines import BearingLine, HalfPlane, PeakFit
 from .logs import LOG_COLUMNS, RssLog, read_log
 from .ols import line_rows, paper_estimate, paper_solve
 from .options import PeakOptions
-from .peaks import fit_peaks, paper_lines, robust_lines
+from .peaks import fit_peaks, paper_lines, robust_evidence, robust_lines
 from .pipeline import ESTIMATORS, Located, localize
+from .posterior import Posterior
+from .readings_model import ModelOptions
 from .robust_solver import RobustSolver
 from .segments import Run, segment_log
 from .sides import choose_sides
@@ -29,11 +35,11 @@ from .uncertainty import CHI2_2_95, cep50, ellipse95
 
 __all__ = [
     "CHI2_2_95", "ESTIMATORS", "LOG_COLUMNS",
-    "BearingLine", "Estimate", "Located", "PeakFit", "PeakOptions", "RobustSolver", "Run",
-    "RssLog",
+    "BearingLine", "Estimate", "HalfPlane", "Located", "ModelOptions", "PeakFit",
+    "PeakOptions", "Posterior", "RobustSolver", "Run", "RssLog",
     "cep50", "choose_sides", "draw_located", "ellipse95", "fit_peaks", "line_rows",
-    "localize", "paper_estimate", "paper_lines", "paper_solve", "read_log", "robust_lines",
-    "segment_log",
+    "localize", "paper_estimate", "paper_lines", "paper_solve", "read_log",
+    "robust_evidence", "robust_lines", "segment_log",
 ]
 
 
