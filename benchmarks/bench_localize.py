@@ -28,41 +28,16 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from shapely.geometry import Point  # noqa: E402
-
-from geometry.planfile import PlanFile, load_plan  # noqa: E402
-from localize import ESTIMATORS, RobustSolver, RssLog, localize  # noqa: E402
-from studies.sim import Emitter, simulate_log  # noqa: E402
+from geometry.planfile import load_plan  # noqa: E402
+from localize import RobustSolver  # noqa: E402
 from studies.sim.simulate import SimOptions  # noqa: E402
 from studies.trials import draw_protocol_emitters as draw_emitters  # noqa: E402
-from studies.trials import ellipse_holds  # noqa: E402
+from studies.trials import run_trial  # noqa: E402
 
 
-def trial(plan: PlanFile, emitter: Emitter, rng: np.random.Generator, *,
-              options: SimOptions, solver: RobustSolver, **knobs: float
-              ) -> dict[str, tuple[bool, float | None, bool | None, bool | None]]:
-    """``studies.trials.run_trial``'s steps (one simulated log, localized with the plan by
-    each estimator), keeping the region: per estimator (success, error of a success,
-    ellipse holds the truth, region holds the truth or None without a region)."""
-    log = RssLog.from_columns(simulate_log(plan, emitter, options, rng=rng), source="trial")
-    out = {}
-    for name in ESTIMATORS:
-        est = localize(log, plan=plan, estimator=name, solver=solver, **knobs).estimate
-        err = (float(np.hypot(est.x - emitter.x, est.y - emitter.y))
-               if est.success and est.x is not None and est.y is not None else None)
-        region = getattr(est, "region", None)  # None on code without regions
-        out[name] = (bool(est.success), err,
-                     ellipse_holds(est, emitter.x, emitter.y) if err is not None else None,
-                     None if region is None else bool(region.covers(Point(emitter.x,
-                                                                          emitter.y))))
-    return out
-
-
-def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("plans", nargs="+")
-    ap.add_argument("--trials", type=int, default=100)
-    ap.add_argument("--seed", type=int, default=0)
+def add_condition_flags(ap: argparse.ArgumentParser) -> None:
+    """The simulated conditions and what the robust fits assume, as flags (shared with
+    bench_partial.py)."""
     ap.add_argument("--shadowing", type=float, default=0.0)
     ap.add_argument("--dropout", type=float, default=0.0)
     ap.add_argument("--pose-noise", type=float, default=0.0)
@@ -72,10 +47,23 @@ def main() -> None:
                     help="shadowing (dB) the robust estimator expects (its shadowing_db)")
     ap.add_argument("--assume-shadowing-corr", type=float, default=5.0,
                     help="correlation length (m) the robust estimator expects")
+
+
+def sim_options(args: argparse.Namespace) -> SimOptions:
+    """The simulator's options from :func:`add_condition_flags`' flags."""
+    return SimOptions(shadowing_db=args.shadowing, dropout=args.dropout,
+                      pose_noise_m=args.pose_noise, heading_noise_rad=args.heading_noise,
+                      sensitivity_dbm=args.sensitivity)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("plans", nargs="+")
+    ap.add_argument("--trials", type=int, default=100)
+    ap.add_argument("--seed", type=int, default=0)
+    add_condition_flags(ap)
     args = ap.parse_args()
-    options = SimOptions(shadowing_db=args.shadowing, dropout=args.dropout,
-                         pose_noise_m=args.pose_noise, heading_noise_rad=args.heading_noise,
-                         sensitivity_dbm=args.sensitivity)
+    options = sim_options(args)
     solver = RobustSolver()
     print("| scenario | estimator | success | mean error | median error | error < 2 m | "
           "95 % ellipse holds truth | region holds truth |")
@@ -89,23 +77,24 @@ def main() -> None:
         emitters = draw_emitters(plan.world, args.trials, rng)
         res = {"paper": [], "robust": []}
         for j, em in enumerate(emitters):
-            fixes = trial(plan, em, np.random.default_rng([args.seed, k, j]),
-                          options=options, solver=solver,
-                          shadowing_db=args.assume_shadowing,
-                          shadowing_corr_m=args.assume_shadowing_corr)
+            fixes = run_trial(plan, em, np.random.default_rng([args.seed, k, j]),
+                              options=options, solver=solver,
+                              shadowing_db=args.assume_shadowing,
+                              shadowing_corr_m=args.assume_shadowing_corr)
             for est_name, fix in fixes.items():
                 res[est_name].append(fix)
         name = given.name if given.is_dir() else given.stem
         for est_name in ("paper", "robust"):
             rows = res[est_name]
-            errs = [r[1] for r in rows if r[0]]
+            errs = [r.error_m for r in rows if r.success]
             succ = 100.0 * len(errs) / len(rows)
             mean = statistics.fmean(errs) if errs else float("nan")
             med = statistics.median(errs) if errs else float("nan")
             lt2 = 100.0 * sum(e < 2 for e in errs) / len(rows)
-            cover = (f"{100.0 * sum(bool(r[2]) for r in rows if r[0]) / len(errs):.0f} %"
+            held = sum(bool(r.ellipse_holds) for r in rows if r.success)
+            cover = (f"{100.0 * held / len(errs):.0f} %"
                      if est_name == "robust" and errs else "")
-            regions = [r[3] for r in rows if r[3] is not None]
+            regions = [r.region_holds for r in rows if r.region_holds is not None]
             region = (f"{100.0 * sum(regions) / len(regions):.0f} % ({len(regions)})"
                       if est_name == "robust" and regions else "")
             print(f"| {name} | {est_name} | {succ:.0f} % | {mean:.2f} m | {med:.2f} m | "

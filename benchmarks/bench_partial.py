@@ -59,7 +59,9 @@ from shapely.geometry import Point
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "benchmarks"))
 
+from bench_localize import add_condition_flags, sim_options  # noqa: E402
 from geometry.planfile import PlanFile, load_plan  # noqa: E402
 from localize import Estimate, RobustSolver, RssLog, localize  # noqa: E402
 from studies.crb import crb_position, within_reach  # noqa: E402
@@ -295,15 +297,7 @@ def _args() -> argparse.Namespace:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--fuse-with", nargs="+", default=None, metavar="PLAN_B",
                     help="one second placement per plan given, on the same map")
-    ap.add_argument("--shadowing", type=float, default=0.0)
-    ap.add_argument("--dropout", type=float, default=0.0)
-    ap.add_argument("--pose-noise", type=float, default=0.0)
-    ap.add_argument("--heading-noise", type=float, default=0.0)
-    ap.add_argument("--sensitivity", type=float, default=-30.0)
-    ap.add_argument("--assume-shadowing", type=float, default=0.0,
-                    help="shadowing (dB) the robust estimator expects (its shadowing_db)")
-    ap.add_argument("--assume-shadowing-corr", type=float, default=5.0,
-                    help="correlation length (m) the robust estimator expects")
+    add_condition_flags(ap)
     ap.add_argument("--max-memory-gb", type=float, default=4.0,
                     help="address-space cap of the process (0: none)")
     args = ap.parse_args()
@@ -324,9 +318,7 @@ def main() -> None:
     if args.max_memory_gb > 0:
         cap = int(args.max_memory_gb * 2 ** 30)
         resource.setrlimit(resource.RLIMIT_AS, (cap, resource.getrlimit(resource.RLIMIT_AS)[1]))
-    options = SimOptions(shadowing_db=args.shadowing, dropout=args.dropout,
-                         pose_noise_m=args.pose_noise, heading_noise_rad=args.heading_noise,
-                         sensitivity_dbm=args.sensitivity)
+    options = sim_options(args)
     hard = any((args.shadowing, args.dropout, args.pose_noise, args.heading_noise)) or \
         args.sensitivity != -30.0
     knobs = {"shadowing_db": args.assume_shadowing, "shadowing_corr_m": args.assume_shadowing_corr}

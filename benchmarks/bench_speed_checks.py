@@ -22,19 +22,12 @@ sys.path.insert(0, str(ROOT / "tests"))
 from geometry import Patrol  # noqa: E402
 from geometry.maps import load_ros_map  # noqa: E402
 from geometry.sensing import antenna_offsets  # noqa: E402
-from mapfiles import write_ros  # noqa: E402
+from mapfiles import cluttered_raster, write_ros  # noqa: E402
 from studies.sim.lines import simulate_lines_batch  # noqa: E402
 
 
 def _ros_seconds(folder: Path) -> float:
-    rng = np.random.default_rng(7)
-    pixels = np.full((1000, 1000), 254, dtype=np.uint8)
-    for _ in range(300):
-        r, c = rng.integers(0, 970, 2)
-        h, w = rng.integers(2, 30, 2)
-        pixels[r:r + h, c:c + w] = 0
-    pixels[rng.random((1000, 1000)) < 0.01] = 205  # scanner speckle
-    path = write_ros(folder, pixels, resolution=0.05)
+    path = write_ros(folder, cluttered_raster(), resolution=0.05)
     start = time.perf_counter()
     load_ros_map(path)
     return time.perf_counter() - start

@@ -71,7 +71,8 @@ class TrialOutcome:
 
     ``error_m`` is the distance from the estimate to the emitter for a success, else None;
     ``ellipse_holds`` whether the reported 95 % ellipse holds the emitter (None without a
-    success)."""
+    success); ``region_holds`` whether the 95 % credible region covers it (None when the
+    estimator computed no region)."""
 
     estimator: str
     success: bool
@@ -80,6 +81,7 @@ class TrialOutcome:
     error_m: float | None
     ellipse_holds: bool | None
     lines_used: int
+    region_holds: bool | None = None
 
 
 def run_trial(plan: PlanFile, emitter: Emitter, rng: np.random.Generator | int, *,
@@ -120,7 +122,9 @@ def run_trial(plan: PlanFile, emitter: Emitter, rng: np.random.Generator | int, 
                        **localize_options).estimate
         err = (float(np.hypot(est.x - emitter.x, est.y - emitter.y))
                if est.success and est.x is not None and est.y is not None else None)
+        region = (None if est.region is None
+                  else bool(est.region.covers(shapely.Point(emitter.x, emitter.y))))
         out[name] = TrialOutcome(name, bool(est.success), est.x, est.y, err,
                                  ellipse_holds(est, emitter.x, emitter.y) if err is not None
-                                 else None, int(est.lines_used))
+                                 else None, int(est.lines_used), region)
     return out

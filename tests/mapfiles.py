@@ -50,3 +50,16 @@ def write_ros(tmp_path: Path, pixels: np.ndarray, name: str = "m", image_suffix:
     path = tmp_path / f"{name}.yaml"
     path.write_text(yaml.safe_dump(cfg), encoding="utf-8")
     return path
+
+
+def cluttered_raster(size: int = 1000, seed: int = 7) -> np.ndarray:
+    """A ``size`` × ``size`` free occupancy image with 300 random rectangles of obstacle
+    and 1 % unknown speckle, as a scanner leaves it (map_saver's 254 / 0 / 205)."""
+    rng = np.random.default_rng(seed)
+    pixels = np.full((size, size), 254, dtype=np.uint8)
+    for _ in range(300):
+        r, c = rng.integers(0, size - 30, 2)
+        h, w = rng.integers(2, 30, 2)
+        pixels[r:r + h, c:c + w] = 0
+    pixels[rng.random((size, size)) < 0.01] = 205  # scanner speckle
+    return pixels

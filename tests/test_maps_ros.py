@@ -15,7 +15,7 @@ from PIL import Image
 from geometry.errors import MapError
 from geometry.maps import load_map, load_ros_map
 
-from mapfiles import EXAMPLES, assert_map_error, write_ros, write_text
+from mapfiles import EXAMPLES, assert_map_error, cluttered_raster, write_ros, write_text
 
 
 def test_warehouse_area_and_position() -> None:
@@ -144,13 +144,7 @@ def test_ros_free_space_matches_pixel_union(tmp_path: Path, seed: int) -> None:
 
 @pytest.mark.slow  # a 1000 x 1000 raster; its timing: benchmarks/bench_speed_checks.py
 def test_ros_large_image_reads(tmp_path: Path) -> None:
-    rng = np.random.default_rng(7)
-    pixels = np.full((1000, 1000), 254, dtype=np.uint8)
-    for _ in range(300):
-        r, c = rng.integers(0, 970, 2)
-        h, w = rng.integers(2, 30, 2)
-        pixels[r:r + h, c:c + w] = 0
-    pixels[rng.random((1000, 1000)) < 0.01] = 205  # scanner speckle
+    pixels = cluttered_raster()
     path = write_ros(tmp_path, pixels, resolution=0.05)
     m = load_ros_map(path)
     assert m.free.is_valid
