@@ -179,12 +179,13 @@ def localize(logs: RssLog | Sequence[RssLog], *, world: Map | BaseGeometry | Non
         raise InputError("localize", "estimator", "paper or robust", describe(estimator))
     if world is None and plan is not None:
         world = plan.world
-    gain = infer_gain_dbi(logs if isinstance(logs, RssLog) else logs[0], plan) \
-        if gain_dbi is None else gain_dbi
-    # Built (and so checked) for either estimator; only the robust one uses it.
-    options = _peak_options(noise_db, gain, shadowing_db, shadowing_corr_m, level_drop_db)
     many = not isinstance(logs, RssLog)
     group = list(logs) if many else [logs]
+    if not group:
+        raise InputError("localize", "logs", "at least one log", "an empty sequence")
+    gain = infer_gain_dbi(group[0], plan) if gain_dbi is None else gain_dbi
+    # Built (and so checked) for either estimator; only the robust one uses it.
+    options = _peak_options(noise_db, gain, shadowing_db, shadowing_corr_m, level_drop_db)
     runs_of = [segment_log(log, plan=plan) for log in group]
     runs = [r for rs in runs_of for r in rs]
     if estimator == "paper":

@@ -32,7 +32,7 @@ from scipy.spatial import cKDTree
 
 from .logs import RssLog
 from .readings_model import (ModelOptions, Readings, bin_readings, log_likelihood,
-                             shape_and_variance)
+                             shape_and_variance, with_shadowing)
 
 if TYPE_CHECKING:  # annotations only
     from shapely.geometry.base import BaseGeometry
@@ -106,8 +106,13 @@ COMPACT_SHARE = 0.25
 
 
 def _prior_support(world: Map | BaseGeometry | None, readings: Readings) -> BaseGeometry:
+    """The map's free space; without a map the readings' box grown by the margin (about
+    the origin when there are no readings either)."""
     if world is not None:
         return getattr(world, "free", world)
+    if len(readings) == 0:
+        m = NO_MAP_MARGIN_M
+        return shapely.box(-m, -m, m, m)
     lo = readings.xy.min(axis=0) - NO_MAP_MARGIN_M
     hi = readings.xy.max(axis=0) + NO_MAP_MARGIN_M
     return shapely.box(lo[0], lo[1], hi[0], hi[1])
@@ -351,8 +356,7 @@ def posterior(logs: RssLog | Sequence[RssLog], world: Map | BaseGeometry | None 
     (4.0, 3.0, True, True)
     """
     readings = bin_readings(logs, options)
-    support = _prior_support(world, readings) if len(readings) or world is not None \
-        else shapely.box(-NO_MAP_MARGIN_M, -NO_MAP_MARGIN_M, NO_MAP_MARGIN_M, NO_MAP_MARGIN_M)
+    support = _prior_support(world, readings)
     seeds = np.zeros((0, 2)) if seeds is None else np.asarray(seeds, dtype=float).reshape(-1, 2)
     seeds = seeds[shapely.contains_xy(support, seeds[:, 0], seeds[:, 1])]
     kw = dict(credible=credible, n_cells=n_cells, min_cells=min_cells, max_rounds=max_rounds)
@@ -360,7 +364,7 @@ def posterior(logs: RssLog | Sequence[RssLog], world: Map | BaseGeometry | None 
     best = int(np.argmax(logp))
     better = _noise_check(readings, *centers[best]) if readings.heard else None
     if better is not None:
-        readings = bin_readings(logs, better)
+        readings = with_shadowing(readings, better.shadowing_db)
         centers, sizes, logp = _refine(readings, support, seeds, **kw)
         best = int(np.argmax(logp))
     mass = _masses(logp, sizes)

@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 
 import numpy as np
@@ -45,7 +45,8 @@ from .angles import wrap_angle as wrap
 from .groups import is_omni
 from .logs import RssLog
 
-__all__ = ["ModelOptions", "Readings", "bin_readings", "log_likelihood", "shape_and_variance"]
+__all__ = ["ModelOptions", "Readings", "bin_readings", "log_likelihood", "shape_and_variance",
+           "with_shadowing"]
 
 _DB20 = 20.0 / math.log(10.0)
 _MAD = 1.4826
@@ -371,11 +372,24 @@ def bin_readings(logs: RssLog | Sequence[RssLog], options: ModelOptions = ModelO
             "sens", "q", "noise")
     c = {k: (np.concatenate([p[k] for p in parts]) if parts else np.zeros(0)) for k in keys}
     xy = np.stack([c["x"], c["y"]], axis=-1) if parts else np.zeros((0, 2))
-    var = c["noise"] ** 2 / np.maximum(c["count"], 1.0) if parts else np.zeros(0)
+    var = _bin_noise_var(c["noise"], c["count"])
     return Readings(xy, c["b"], c["dir"].astype(bool), c["present"].astype(bool), c["value"],
                     c["count"], c["level"].astype(int), level0,
                     _design_weights(xy, var, options), c["sens"], c["q"], c["pose"],
                     c["yaw"], c["noise"], options)
+
+
+def _bin_noise_var(noise: np.ndarray, count: np.ndarray) -> np.ndarray:
+    """Receiver-noise variance of each bin's mean reading, dB²."""
+    return noise ** 2 / np.maximum(count, 1.0)
+
+
+def with_shadowing(readings: Readings, shadowing_db: float) -> Readings:
+    """The same bins under another shadowing: only the options and the design effects
+    change (binning, levels, noise and jitter do not depend on it)."""
+    opt = replace(readings.options, shadowing_db=shadowing_db)
+    weight = _design_weights(readings.xy, _bin_noise_var(readings.noise, readings.count), opt)
+    return replace(readings, weight=weight, options=opt)
 
 
 def shape_and_variance(r: Readings, pts: np.ndarray, idx: np.ndarray | None = None, *,
