@@ -34,7 +34,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
 from scipy.special import ndtr
@@ -94,7 +94,7 @@ class ModelOptions:
     gain_dbi: float = 8.0
     shared_level: bool = True
     min_distance_m: float = 0.3
-    pattern_floor_db: float = 30.0
+    pattern_floor_db: float = 60.0
     bin_length_m: float = 0.3
     bin_angle_rad: float = math.radians(3.0)
 
@@ -139,6 +139,11 @@ class Readings:
         (N,) position (m) and heading (rad) jitter of the bin's robot.
     noise
         (N,) receiver noise of one reading of the bin's log, dB.
+    spread
+        (N, 3) the scatter of the logged positions inside each bin: variances of x and
+        y and their covariance, m².
+    turn_var
+        (N,) variance of the boresight direction inside each bin, rad².
     options
         The :class:`ModelOptions` they were built with.
     """
@@ -157,6 +162,8 @@ class Readings:
     pose_sigma: np.ndarray
     yaw_sigma: np.ndarray
     noise: np.ndarray
+    spread: np.ndarray
+    turn_var: np.ndarray
     options: ModelOptions
 
     def __len__(self) -> int:
@@ -287,7 +294,8 @@ def _log_bins(log: RssLog, opt: ModelOptions, level0: int) -> tuple[dict[str, np
     robots = {r: k for k, r in enumerate(log.robots())}
     jit = {r: _robot_jitter(log, log.rows_of(r)) for r in robots}
     cols: dict[str, list[np.ndarray]] = {k: [] for k in (
-        "x", "y", "b", "dir", "present", "value", "count", "level", "pose", "yaw")}
+        "x", "y", "b", "dir", "present", "value", "count", "level", "pose", "yaw",
+        "sxx", "syy", "sxy", "tv")}
     for robot, ant, rows in series:
         omni = is_omni(ant)
         ids = _bins_of_series(log, rows, omni, opt)
@@ -297,9 +305,15 @@ def _log_bins(log: RssLog, opt: ModelOptions, level0: int) -> tuple[dict[str, np
         v = log.rss[rows]
         ok = np.isfinite(v)
         b = np.unwrap(log.yaw[rows] + log.offset[rows])
-        cols["x"].append(mean(log.x[rows]))
-        cols["y"].append(mean(log.y[rows]))
-        cols["b"].append(np.asarray(wrap(mean(b))))
+        mx, my, mb = mean(log.x[rows]), mean(log.y[rows]), mean(b)
+        ex, ey = log.x[rows] - mx[ids], log.y[rows] - my[ids]
+        cols["x"].append(mx)
+        cols["y"].append(my)
+        cols["sxx"].append(mean(ex * ex))
+        cols["syy"].append(mean(ey * ey))
+        cols["sxy"].append(mean(ex * ey))
+        cols["tv"].append(mean((b - mb[ids]) ** 2))
+        cols["b"].append(np.asarray(wrap(mb)))
         cols["dir"].append(np.full(n, not omni))
         present = np.bincount(ids, weights=ok.astype(float), minlength=n) > 0
         cols["present"].append(present)
@@ -369,14 +383,16 @@ def bin_readings(logs: RssLog | Sequence[RssLog], options: ModelOptions = ModelO
         parts.append(cols)
         level0 += n_lev
     keys = ("x", "y", "b", "dir", "present", "value", "count", "level", "pose", "yaw",
-            "sens", "q", "noise")
+            "sens", "q", "noise", "sxx", "syy", "sxy", "tv")
     c = {k: (np.concatenate([p[k] for p in parts]) if parts else np.zeros(0)) for k in keys}
     xy = np.stack([c["x"], c["y"]], axis=-1) if parts else np.zeros((0, 2))
     var = _bin_noise_var(c["noise"], c["count"])
     return Readings(xy, c["b"], c["dir"].astype(bool), c["present"].astype(bool), c["value"],
                     c["count"], c["level"].astype(int), level0,
                     _design_weights(xy, var, options), c["sens"], c["q"], c["pose"],
-                    c["yaw"], c["noise"], options)
+                    c["yaw"], c["noise"],
+                    np.stack([c["sxx"], c["syy"], c["sxy"]], axis=-1) if parts else np.zeros((0, 3)),
+                    c["tv"], options)
 
 
 def _bin_noise_var(noise: np.ndarray, count: np.ndarray) -> np.ndarray:
@@ -411,32 +427,79 @@ def shape_and_variance(r: Readings, pts: np.ndarray, idx: np.ndarray | None = No
         var = var + (_DB20 * pose) ** 2 / d2
     directional, yaw = r.directional[sel], r.yaw_sigma[sel]
     if directional.any():
-        gain, slope = _lobe(r, dx, dy, d2, sel, np.any(yaw > 0))
+        gain, spread = _lobe(r, dx, dy, d2, sel, np.any(yaw > 0))
         shape = shape + np.where(directional, gain, 0.0)
-        if slope is not None:
-            var = var + np.where(directional, (slope * yaw) ** 2, 0.0)
+        if spread is not None:
+            var = var + np.where(directional, spread, 0.0)
     return shape, var
 
 
+_TABLE_THETA = 8192  # samples of the pattern over a full turn
+_TABLE_SIGMA = np.r_[0.0, np.geomspace(math.radians(0.05), math.radians(30.0), 40)]
+
+
+@lru_cache(maxsize=8)
+def _smoothed_pattern(gain_dbi: float, floor_db: float) -> tuple[np.ndarray, np.ndarray]:
+    """The mean (dBi) and variance (dB²) of the directional gain in dB when the angle
+    has a Gaussian spread, tabulated against the spread (``_TABLE_SIGMA``, rows) and
+    |θ| in [0, π] (columns)."""
+    from scipy.ndimage import gaussian_filter1d  # noqa: PLC0415 - only directional logs need it
+
+    g = 10.0 ** (gain_dbi / 10.0)
+    theta = np.linspace(-np.pi, np.pi, _TABLE_THETA, endpoint=False)
+    db = 10.0 * np.log10(np.maximum(np.sinc(g * theta) ** 2, 10.0 ** (-floor_db / 10.0)) * g)
+    step = 2.0 * np.pi / _TABLE_THETA
+
+    def smooth(v: np.ndarray, s: float) -> np.ndarray:
+        return v if s == 0.0 else gaussian_filter1d(v, s / step, mode="wrap", truncate=5.0)
+
+    mean = np.stack([smooth(db, s) for s in _TABLE_SIGMA])
+    var = np.maximum(np.stack([smooth(db * db, s) for s in _TABLE_SIGMA]) - mean ** 2, 0.0)
+    half = _TABLE_THETA // 2  # θ = 0 onwards; the pattern is even in θ
+    # |θ| = π wraps to -π: the first column again closes the table.
+    mean = np.concatenate([mean[:, half:], mean[:, :1]], axis=1)
+    var = np.concatenate([var[:, half:], var[:, :1]], axis=1)
+    return mean, var
+
+
+def _lookup(table: np.ndarray, sigma: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    """Bilinear lookup of a :func:`_smoothed_pattern` table at spreads and |θ|."""
+    fs = np.interp(sigma, _TABLE_SIGMA, np.arange(_TABLE_SIGMA.size))
+    i0 = np.minimum(fs.astype(np.int64), _TABLE_SIGMA.size - 2)
+    ws = fs - i0
+    ft = np.abs(theta) * ((_TABLE_THETA // 2) / np.pi)
+    j0 = np.minimum(ft.astype(np.int64), _TABLE_THETA // 2 - 1)
+    wt = ft - j0
+    lo = table[i0, j0] * (1.0 - wt) + table[i0, j0 + 1] * wt
+    hi = table[i0 + 1, j0] * (1.0 - wt) + table[i0 + 1, j0 + 1] * wt
+    return lo * (1.0 - ws) + hi * ws
+
+
 def _lobe(r: Readings, dx: np.ndarray, dy: np.ndarray, d2: np.ndarray, sel: slice | np.ndarray,
-          slope: bool) -> tuple[np.ndarray, np.ndarray | None]:
-    """The directional gain ``Gr(θ)`` (dBi, floored) and, when asked, ``dGr/dθ``."""
+          jitter: bool) -> tuple[np.ndarray, np.ndarray | None]:
+    """The directional gain ``Gr(θ)`` (dBi) a bin's mean reading sees and, when asked,
+    the variance (dB²) the heading jitter adds to it.
+
+    Readings are averaged in dB, so the lobe is too: over the spread of θ inside the
+    bin (the heading jitter, the turn of the boresight and the line of sight's swing as
+    the robot crosses the bin).  A pointwise lobe puts sharp nulls where a turning,
+    jittering receiver hears the edge of the lobe; a sensitive receiver's readings
+    contradict it by 20 dB and more.
+    """
     opt = r.options
-    g = 10.0 ** (opt.gain_dbi / 10.0)
     cb, sb = r.cos_sin[0][sel], r.cos_sin[1][sel]
     # θ from the dot and cross products with the boresight: no angle wrapping needed.
     theta = np.arctan2(dy * cb - dx * sb, dx * cb + dy * sb)
-    x = np.pi * g * theta
-    small = np.abs(x) < 1e-8
-    sinc = np.where(small, 1.0, np.sin(x) / np.where(small, 1.0, x))
-    floor_lin = 10.0 ** (-opt.pattern_floor_db / 20.0)
-    mag = np.abs(sinc)
-    gain = (0.5 * _DB20) * np.log(np.maximum(mag * mag, floor_lin * floor_lin)) + opt.gain_dbi
-    if not slope:
+    sxx, syy, sxy = r.spread[sel, 0], r.spread[sel, 1], r.spread[sel, 2]
+    swing = (dy * dy * sxx - 2.0 * dx * dy * sxy + dx * dx * syy) / (d2 * d2)
+    yaw2 = r.yaw_sigma[sel] ** 2
+    mean_t, var_t = _smoothed_pattern(float(opt.gain_dbi), float(opt.pattern_floor_db))
+    gain = _lookup(mean_t, np.sqrt(yaw2 + r.turn_var[sel] + swing), theta)
+    if not jitter:
         return gain, None
-    with np.errstate(divide="ignore", invalid="ignore"):
-        dlog = np.where(small, 0.0, np.pi / np.tan(x) - 1.0 / (g * theta))
-    return gain, np.where(mag > floor_lin, _DB20 * g * dlog, 0.0)
+    # The jitter is random per reading; the turn and the swing are known, so only the
+    # jitter spreads the bin's mean reading.
+    return gain, _lookup(var_t, np.broadcast_to(np.sqrt(yaw2), theta.shape), theta)
 
 
 def _block(r: Readings, pts: np.ndarray) -> np.ndarray:

@@ -222,12 +222,7 @@ def test_a_never_heard_emitter_has_a_region_covering_the_free_map():
 
 # --- the directional residual check ----------------------------------------------------
 
-@pytest.mark.xfail(strict=True, reason=(
-    "without a seed, the first grid (1.2 m cells) and its local climbs miss the sharp "
-    "directional mode; the residual check then runs at a wrong local maximum 4.1 m away "
-    "(log-likelihood -4974 against -164 at the truth), finds a 29 dB² excess (0.7 at the "
-    "truth) and raises the shadowing to 5.4 dB: the region covers 45 % of the map and the "
-    "point is 0.49 m off (localize() seeds it at the lines' fix and gets 0.011 m²)"))
+# Without a seed: the first grid and its local climbs must find the sharp mode alone.
 def test_a_noise_free_directional_log_inside_T_gets_a_small_region():
     world = map_from_polygons([[0.0, 0.0], [30.0, 0.0], [30.0, 30.0], [0.0, 30.0]])
     truth = (13.33, 13.0)

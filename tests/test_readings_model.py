@@ -194,11 +194,6 @@ def test_likelihood_peaks_at_the_emitter_of_a_noise_free_directional_log(truth):
     assert offset <= GRID_M / 2
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "binning bias: a 0.3 m / 3 degree bin averages dB readings of a directional pattern "
-    "that changes by several dB between readings, and the model evaluates the pattern at "
-    "the bin's mean pose; the noise-free maximum moves 4 cm (one reading per bin: 0 cm, "
-    "but at -85 dBm sensitivity that made a directional log's posterior take about 10 s)"))
 def test_likelihood_peaks_at_the_emitter_of_a_noise_free_directional_log_default_bins():
     truth = np.array([8.0, -3.0])
     log = make_log(robot_columns(square_path((0.0, 0.0), 6.0), truth, directional=True))
