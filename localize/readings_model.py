@@ -7,15 +7,19 @@ Notes
 A reading at position ``q`` with boresight ``β`` of an emitter at ``p`` is modelled as
 ``L + Gr(θ) − 20·log10 max(|p − q|, d_min) + e``, ``θ`` the angle between the boresight
 and the direction from ``q`` to ``p``; ``Gr = 0`` for omni antennas, else the sinc² lobe
-``10·log10 G + 20·log10|sinc(G·θ)|`` floored ``pattern_floor_db`` below its peak.  ``L``
+``10·log10 G + 20·log10|sinc(G·θ)|`` floored ``pattern_floor_db`` below its peak, averaged
+in dB over a Gaussian spread of ``θ``: the heading jitter, the boresight's turn and the
+line of sight's swing across the bin (a bin's reading is a mean of dB readings).  ``L``
 (transmit power, wavelength and receiver calibration together) is unknown: one level per
 log by default (the receivers of one log share a calibration), one per robot when they
 do not.  It is profiled out: for each candidate ``p`` it takes its weighted least-squares
 value from the received readings.
 
-The error ``e`` has variance ``σ_n²/c + σ_s² + (20/ln10 · σ_xy/d)² + (Gr'(θ)·σ_yaw)²``:
+The error ``e`` has variance ``σ_n²/c + σ_s² + (20/ln10 · σ_xy/d)² + V_yaw(θ)``:
 receiver noise averaged over the ``c`` readings of a bin, shadowing, and the logged
-position and heading jitter carried through the model.  The receiver noise, the position
+position and heading jitter carried through the model (``V_yaw`` is the variance of the
+lobe in dB under the heading jitter, which near a null is far larger than its slope
+squared times the jitter's).  The receiver noise, the position
 and the heading jitter are measured on the log itself (the scatter of second differences
 of consecutive readings and poses, which smooth profiles and paths hardly move).  Shadowing is correlated over ``ℓ`` metres (``exp(−r/ℓ)``), so bins near one
 another share it; each bin's log-likelihood is divided by its design effect
