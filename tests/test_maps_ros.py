@@ -84,14 +84,14 @@ def test_ros_negate_and_colour_channels(tmp_path: Path) -> None:
     assert len(plain.obstacles) == 1
 
     rgba = np.zeros((1, 3, 4), dtype=np.uint8)
-    rgba[0, 0] = (254, 254, 254, 0)  # free; alpha is ignored
-    rgba[0, 1] = (254, 254, 254, 255)
+    rgba[0, 0] = (254, 254, 254, 0)  # transparent: unknown, as Nav2 reads it
+    rgba[0, 1] = (254, 254, 254, 255)  # the only free pixel
     rgba[0, 2] = (254, 0, 254, 255)  # mean 169: occupancy 0.34, unknown
     Image.fromarray(rgba).save(tmp_path / "c.png")
     cfg = {"image": "c.png", "resolution": 1.0, "origin": [0.0, 0.0, 0.0],
            "occupied_thresh": 0.65, "free_thresh": 0.196}
     m = load_map(write_text(tmp_path, "c.yaml", yaml.safe_dump(cfg)))
-    np.testing.assert_allclose(m.bounds, (0.0, 0.0, 2.0, 1.0), atol=1e-12)
+    np.testing.assert_allclose(m.bounds, (1.0, 0.0, 2.0, 1.0), atol=1e-12)
 
 
 def test_ros_thresholds_are_inclusive(tmp_path: Path) -> None:
@@ -164,8 +164,7 @@ BAD_ROS = {
     "origin_two_values": ({"origin": [0.0, 0.0]}, "origin"),
     "origin_string": ({"origin": [0.0, "a", 0.0]}, "origin[1]"),
     "negate_two": ({"negate": 2}, "negate"),
-    "mode_scale": ({"mode": "scale"}, "mode"),
-    "unknown_key": ({"orign": [0, 0, 0]}, "orign"),
+    "mode_unknown": ({"mode": "grey"}, "mode"),
     "missing_image_file": ({"image": "elsewhere.pgm"}, "image"),
 }
 

@@ -70,6 +70,9 @@ class Map:
         Path the map was read from (or the name given to :func:`map_from_polygons`).
     resolution
         Grid cell size (m) of a ROS map, else None.
+    notes
+        What the reader noticed but accepted (for example keys it ignores), one line
+        each, for a command to print; the library never prints them.
     """
 
     boundary: Polygon
@@ -78,6 +81,7 @@ class Map:
     geo_origin: GeoOrigin | None = None
     source: str = ""
     resolution: float | None = None
+    notes: tuple[str, ...] = ()
 
     @property
     def area(self) -> float:
