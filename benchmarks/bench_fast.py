@@ -29,7 +29,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from bench_geometry import machine  # noqa: E402
-from geometry import Sensing, load_map  # noqa: E402
+from geometry import Map, Sensing, load_map  # noqa: E402
 from objectives import PatrolObjective  # noqa: E402
 from objectives.fast import FastEvaluator  # noqa: E402
 
@@ -50,8 +50,10 @@ def _feasible(obj: PatrolObjective, fast: FastEvaluator, rng: np.random.Generato
 
 
 def bench(mode: str, populations: int, size: int, seed: int,
-          feasible: bool = False) -> dict[str, float] | None:
-    world = load_map(ROOT / "examples" / "maps" / "paper.yaml")
+          feasible: bool = False, world: Map | None = None) -> dict[str, float] | None:
+    """Time per candidate on ``world`` (default: the paper map), or None if unsupported."""
+    if world is None:
+        world = load_map(ROOT / "examples" / "maps" / "paper.yaml")
     obj = PatrolObjective(world, SHAPES, Sensing.default(mode), (1.0, 1.0, 1.0, 1.0))
     fast = FastEvaluator(obj)
     if not fast.supports:

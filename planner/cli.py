@@ -21,6 +21,7 @@ from geometry import Map, Sensing, coverage, load_map
 from geometry.commandline import cli_errors, make_parser, parse_int, parse_number, parse_numbers
 from geometry.errors import InputError, describe
 from geometry.maps import PAPER_MAP
+from geometry.maps.condition import condition_map
 from geometry.sensing import parse_shapes
 
 from .design import DEFAULT_WEIGHTS, REFINEMENTS, DesignOptions, check_fits, design
@@ -130,6 +131,8 @@ def parse_args(argv: Sequence[str] | None = None) -> Arguments:
         raise InputError("--out", "", "a folder", f"a file at {out}")
 
     world = load_map(a.map)
+    # A raster map is planned on its conservative outline (docs/contracts.md, Map).
+    world, _ = condition_map(world, speck_size=2.0 * clearance)
     sensing = Sensing.default(a.antenna, gain_dbi=gain, threshold_dbm=threshold,
                               range_m=range_m)
     if range_m is None and not math.isfinite(sensing.range_m):
@@ -175,6 +178,8 @@ def _write_outputs(plan: Plan, out: Path) -> tuple[list[Path], ExportReport]:
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``plan-routes``."""
     args = parse_args(argv)
+    for note in args.world.notes:
+        print(f"{PROG}: note: {note}", file=sys.stderr)
     bar = None
     if not args.quiet and sys.stderr.isatty():
         from tqdm import tqdm  # noqa: PLC0415 - only on a terminal

@@ -114,6 +114,18 @@ def _f(v: float, nd: int = 6) -> float:
     return 0.0 if out == 0 else out
 
 
+def _rounded_map(world: dict[str, Any]) -> dict[str, Any]:
+    """The ``map`` block with coordinates to 1 µm, as the waypoints.
+
+    A raster map is planned on coordinates already rounded so (geometry.maps.condition),
+    so this changes nothing it planned on; a native map moves by at most 0.71 µm.
+    """
+    out = dict(world)
+    out["boundary"] = [[_f(x), _f(y)] for x, y in world["boundary"]]
+    out["obstacles"] = [[[_f(x), _f(y)] for x, y in ring] for ring in world["obstacles"]]
+    return out
+
+
 def plan_to_dict(plan: Plan) -> dict[str, Any]:
     """The plan as the plain data written to ``plan.yaml``."""
     s = plan.sensing
@@ -129,7 +141,7 @@ def plan_to_dict(plan: Plan) -> dict[str, Any]:
             "antenna_offsets_deg": [_f(math.degrees(o)) for o in r.antenna_offsets],
             "waypoints": [[_f(x), _f(y)] for x, y in r.waypoints],
         })
-    world = plan.world.to_dict()
+    world = _rounded_map(plan.world.to_dict())
     return {
         "version": PLAN_VERSION,
         "generator": {"package": "emitter-patrol", "version": package_version()},

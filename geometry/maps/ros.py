@@ -249,10 +249,11 @@ def ros_from_data(data: dict[str, Any], path: PathLike) -> Map:
     space = shapely.orient_polygons(space)
     boundary = shapely.orient_polygons(Polygon(space.exterior))
     obstacles = tuple(shapely.orient_polygons(Polygon(r)) for r in space.interiors)
-    notes = ()
+    notes: tuple[str, ...] = ()
     if ignored:
-        notes = (f"{source}: ignored the keys {', '.join(ignored)} (Nav2's map_server "
-                 f"does not read them)",)
+        words = "the key" if len(ignored) == 1 else "the keys"
+        notes = (f"{source}: ignored {words} {', '.join(ignored)} (Nav2's map_server "
+                 f"does not read {'it' if len(ignored) == 1 else 'them'})",)
     return Map(boundary=boundary, obstacles=obstacles, free=space, geo_origin=None,
                source=source, resolution=float(cfg.resolution), notes=notes)
 

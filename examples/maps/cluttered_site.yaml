@@ -1,0 +1,8 @@
+# A synthetic cluttered SLAM map (examples/maps/make_cluttered_site.py, seed 13).
+image: cluttered_site.pgm
+mode: trinary
+resolution: 0.05
+origin: [0.0, 0.0, 0.0]
+negate: 0
+occupied_thresh: 0.65
+free_thresh: 0.196
