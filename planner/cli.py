@@ -20,8 +20,7 @@ from pathlib import Path
 from geometry import Map, Sensing, coverage, load_map
 from geometry.commandline import cli_errors, make_parser, parse_int, parse_number, parse_numbers
 from geometry.errors import InputError, describe
-from geometry.maps import PAPER_MAP
-from geometry.maps.condition import condition_map
+from geometry.maps import PAPER_MAP, condition_map
 from geometry.sensing import parse_shapes
 
 from .design import DEFAULT_WEIGHTS, REFINEMENTS, DesignOptions, check_fits, design
