@@ -17,6 +17,23 @@ OBSTACLES = map_from_polygons(
     [[-20, -15], [25, -15], [25, 18], [-20, 18]],
     [[[-5, -5], [3, -5], [3, 2], [-5, 2]], [[10, 5], [16, 5], [13, 12]]])
 # An obstacle band cuts the free area into two parts (a MultiPolygon).
+
+def _ragged() -> object:
+    """A SLAM-like outline: a 36 m x 24 m hall whose walls are 0.25 m pixel staircases,
+    with twelve small boxes: far more segments than the dense box test handles."""
+    rng = np.random.default_rng(3)
+    steps = np.arange(0.0, 36.0, 1.5)
+    south = [(x + dx, 0.25 * k) for x in steps for dx, k in ((0.0, rng.integers(0, 3)),
+                                                           (0.75, rng.integers(0, 3)))]
+    south = [p for a, b in zip(south, south[1:] + [(36.0, 0.0)])
+             for p in (a, (b[0], a[1]))]
+    outline = [(0.0, 0.0), *south[1:], (36.0, 24.0), (0.0, 24.0)]
+    boxes = [[[x, y], [x + 0.5, y], [x + 0.5, y + 0.5], [x, y + 0.5]]
+             for x, y in rng.uniform((3, 3), (33, 21), (12, 2))]
+    return map_from_polygons(outline, boxes)
+
+
+RAGGED = _ragged()
 SPLIT = map_from_polygons([[0, 0], [40, 0], [40, 30], [0, 30]], [[[18, 0], [22, 0], [22, 30], [18, 30]]])
 OMNI = Sensing.default("omni")
 SHAPES = ("tri", "tri", "sq", "hex")

@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from _fast_cases import (ABS, OBSTACLES, PAPER, SPLIT, assert_matches, feasible_candidates,
+from _fast_cases import (ABS, OBSTACLES, PAPER, RAGGED, SPLIT, assert_matches, feasible_candidates,
                          objective_for, random_candidates)
 
 from geometry import InputError, Sensing
 from objectives.fast import FastEvaluator
 from objectives.metrics import ETA_CONSTANT
 
-@pytest.mark.parametrize("world", [PAPER, OBSTACLES], ids=["paper", "obstacles"])
+@pytest.mark.parametrize("world", [PAPER, OBSTACLES, RAGGED], ids=["paper", "obstacles", "ragged"])
 def test_random_candidates_match_reference(world):
     obj = objective_for(world)
     x = random_candidates(obj, 30, seed=1)
@@ -19,7 +19,8 @@ def test_random_candidates_match_reference(world):
     assert np.all(got["eta"] > ETA_CONSTANT)           # uniform draws leave the map
 
 
-@pytest.mark.parametrize("world", [PAPER, OBSTACLES, SPLIT], ids=["paper", "obstacles", "split"])
+@pytest.mark.parametrize("world", [PAPER, OBSTACLES, SPLIT, RAGGED],
+                         ids=["paper", "obstacles", "split", "ragged"])
 def test_feasible_candidates_match_reference(world):
     obj = objective_for(world)
     x = feasible_candidates(obj, 12, seed=2)
@@ -75,3 +76,18 @@ def test_bound_clipped_candidates_match_reference(world):
     clip = rng.random(x.shape) < 0.3
     x = np.where(clip, np.where(rng.random(x.shape) < 0.5, b[:, :1], b[:, 1:]), x)
     assert_matches(obj, x)
+
+
+@pytest.mark.parametrize("world", [OBSTACLES, RAGGED], ids=["obstacles", "ragged"])
+def test_r_tree_search_of_the_outline_equals_the_dense_box_test(world, monkeypatch):
+    import objectives.fast.arrangement as arrangement
+
+    obj = objective_for(world)
+    x = np.concatenate([random_candidates(obj, 12, seed=4), feasible_candidates(obj, 6, seed=5)],
+                       axis=1)
+    monkeypatch.setattr(arrangement, "_TREE_SEGMENTS", 10 ** 9)
+    dense = FastEvaluator(obj).metrics(x)
+    monkeypatch.setattr(arrangement, "_TREE_SEGMENTS", 0)
+    tree = FastEvaluator(obj).metrics(x)
+    for key in ("alpha", "beta", "gamma", "tau"):
+        np.testing.assert_allclose(tree[key], dense[key], rtol=0, atol=1e-12, err_msg=key)

@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import shapely
 
 from .boundary import FreeBoundary
 from .classes import DirectionClasses
@@ -23,6 +24,7 @@ __all__ = ["Arrangement", "rectangles"]
 ONMAP = np.int64(1 << 62)
 # Corner k -> corner k + 1 around a rectangle.
 _NEXT = [1, 2, 3, 0]
+_TREE_SEGMENTS = 64  # outlines longer than this are searched through an R-tree
 
 Corners = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
@@ -170,14 +172,38 @@ class Arrangement:
         self._lower = lower
         self._is_map = c_own < 0
         self._bit = np.int64(1) << np.arange(nr, dtype=np.int64)
+        # A long outline (a SLAM map's) is searched through an R-tree of its segments'
+        # boxes; a short one (the paper's 14 segments) by the dense box test, which is
+        # faster there and keeps the paper's plans exactly as they were.
+        self._tree = (shapely.STRtree(shapely.box(*boundary.box.T))
+                      if boundary.n > _TREE_SEGMENTS else None)
+
+    def _map_pairs(self, sd: _Sides) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(candidate, rectangle, segment of ∂M) for every pair whose boxes meet, in
+        candidate, segment, rectangle order."""
+        mb = self.boundary.box
+        x0, y0, x1, y1 = sd.x0, sd.y0, sd.x1, sd.y1
+        if self._tree is None:
+            overlap = ((mb[None, :, None, 0] <= x1[:, None, :])
+                       & (mb[None, :, None, 2] >= x0[:, None, :])
+                       & (mb[None, :, None, 1] <= y1[:, None, :])
+                       & (mb[None, :, None, 3] >= y0[:, None, :]))
+            s, k, j = np.nonzero(overlap)
+            return s, j, k
+        # Envelope queries are inclusive, as the dense test's <= and >= are.
+        rect, k = self._tree.query(shapely.box(x0.ravel(), y0.ravel(), x1.ravel(), y1.ravel()))
+        s, j = np.divmod(rect, self.n_rects)
+        order = np.lexsort((j, k, s))
+        return s[order], j[order], k[order]
 
     def areas(self, heading: np.ndarray, corners: Corners) -> dict[str, np.ndarray]:
         """'T_M', 'U_M', 'U' (S,) and 'E' (S, R) of one chunk, from :func:`rectangles`."""
         sides = self._sides(heading, corners)
         events = _Events()
         self._sides_in_rectangles(sides, events)
-        self._boundary_in_rectangles(sides, events)
-        self._sides_across_boundary(sides, events)
+        pairs = self._map_pairs(sides)
+        self._boundary_in_rectangles(sides, events, pairs)
+        self._sides_across_boundary(sides, events, pairs)
         g, t1, t2, base = events.pieces()
         keep0, left, right = self._piece_sets(sides.S, g, base, events.flags)
         return self._integrate(sides, g, t1, t2, keep0, left, right)
@@ -241,17 +267,12 @@ class Arrangement:
         events.add_intervals(g.reshape(-1), enter.reshape(-1), leave.reshape(-1),
                              self._bit[jj.reshape(-1)])
 
-    def _boundary_in_rectangles(self, sd: _Sides, events: _Events) -> None:
+    def _boundary_in_rectangles(self, sd: _Sides, events: _Events,
+                                pairs: tuple[np.ndarray, np.ndarray, np.ndarray]) -> None:
         """M's segments against rectangles whose boxes overlap theirs."""
         nr, C = self.n_rects, self.n_curves
         m = self.boundary
-        mb = m.box
-        x0, y0, x1, y1 = sd.x0, sd.y0, sd.x1, sd.y1
-        overlap = ((mb[None, :, None, 0] <= x1[:, None, :])
-                   & (mb[None, :, None, 2] >= x0[:, None, :])
-                   & (mb[None, :, None, 1] <= y1[:, None, :])
-                   & (mb[None, :, None, 3] >= y0[:, None, :]))
-        s_m, k_m, j_m = np.nonzero(overlap)
+        s_m, j_m, k_m = pairs
         if not len(s_m):
             return
         rj = s_m * nr + j_m
@@ -268,23 +289,48 @@ class Arrangement:
             events.flags.append((g[fl[0]], j_m[fl[0]], fl[1]))
         events.add_intervals(g, enter, leave, self._bit[j_m])
 
-    def _sides_across_boundary(self, sd: _Sides, events: _Events) -> None:
+    def _sides_across_boundary(self, sd: _Sides, events: _Events,
+                               pairs: tuple[np.ndarray, np.ndarray, np.ndarray]) -> None:
         """Rectangle sides against M's segments: crossings cut them (M-membership changes
         there); collinear overlaps are marked, M's segment carries that piece."""
-        nr, tol = self.n_rects, self.tol
-        m = self.boundary
-        mb = m.box
-        x0, y0, x1, y1 = sd.x0, sd.y0, sd.x1, sd.y1
-        overlap = ((x0[:, :, None] <= mb[None, None, :, 2])
-                   & (x1[:, :, None] >= mb[None, None, :, 0])
-                   & (y0[:, :, None] <= mb[None, None, :, 3])
-                   & (y1[:, :, None] >= mb[None, None, :, 1]))
-        s_x, i_x, k_x = np.nonzero(overlap)
-        if not len(s_x):
+        if self._tree is not None:
+            side, ri, k_x = self._side_pairs(sd)
+        else:
+            s_x, i_x, k_x = pairs
+            # The same pairs as M's segments against rectangles, in candidate,
+            # rectangle, segment order, for each of the four sides.
+            order = np.lexsort((k_x, i_x, s_x))
+            ri = s_x[order] * self.n_rects + i_x[order]
+            n = len(ri)
+            side = np.repeat(np.arange(4), n)
+            ri, k_x = np.tile(ri, 4), np.tile(k_x[order], 4)
+        if not len(ri):
             return
-        ri = s_x * nr + i_x
-        pax, pay = np.take(sd.qx, ri, axis=1), np.take(sd.qy, ri, axis=1)
-        rdx, rdy = pax[_NEXT] - pax, pay[_NEXT] - pay
+        pax, pay = sd.qx[side, ri], sd.qy[side, ri]
+        nxt = np.asarray(_NEXT)[side]
+        rdx, rdy = sd.qx[nxt, ri] - pax, sd.qy[nxt, ri] - pay
+        self._cut_sides(events, sd.rect_g0[ri] + side, pax, pay, rdx, rdy, k_x)
+
+    def _side_pairs(self, sd: _Sides) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(side 0-3, flat rectangle, segment of ∂M) for every side whose own box meets a
+        segment's: a side's box is far smaller than its rectangle's, which on a map
+        smaller than the sensing range meets nearly every segment."""
+        tol = self.tol
+        ax, ay = sd.qx, sd.qy
+        bx, by = ax[_NEXT], ay[_NEXT]
+        boxes = shapely.box((np.minimum(ax, bx) - tol).ravel(), (np.minimum(ay, by) - tol).ravel(),
+                            (np.maximum(ax, bx) + tol).ravel(), (np.maximum(ay, by) + tol).ravel())
+        flat, k = self._tree.query(boxes)
+        order = np.lexsort((k, flat))
+        side, ri = np.divmod(flat[order], ax.shape[1])
+        return side, ri, k[order]
+
+    def _cut_sides(self, events: _Events, g: np.ndarray, pax: np.ndarray, pay: np.ndarray,
+                   rdx: np.ndarray, rdy: np.ndarray, k_x: np.ndarray) -> None:
+        """Cuts and collinear overlaps of rectangle sides ``g`` (start, direction) with
+        the segments ``k_x`` of ∂M, pair by pair."""
+        tol = self.tol
+        m = self.boundary
         ex, ey = m.d[k_x, 0], m.d[k_x, 1]
         wx = m.a[k_x, 0] - pax
         wy = m.a[k_x, 1] - pay
@@ -295,12 +341,11 @@ class Arrangement:
             u = wxd / den
             slack = tol / m.length[k_x]
             hit = (t > 0) & (t < 1) & (u >= -slack) & (u <= 1 + slack)
-        g = sd.rect_g0[ri][None, :] + np.arange(4)[:, None]
         events.add_cuts(g[hit], t[hit])
         rlen = np.hypot(rdx, rdy)
         col = (np.abs(wxd) <= tol * rlen) & (np.abs(wxd - den) <= tol * rlen)
         if col.any():
-            gc, k_c = g[col], np.broadcast_to(k_x, g.shape)[col]
+            gc, k_c = g[col], k_x[col]
             ddx, ddy, l2 = rdx[col], rdy[col], rlen[col] ** 2
             u0 = (wx[col] * ddx + wy[col] * ddy) / l2
             u1 = u0 + (m.d[k_c, 0] * ddx + m.d[k_c, 1] * ddy) / l2
