@@ -271,10 +271,20 @@ def _refine(readings: Readings, support: BaseGeometry, seeds: np.ndarray, *, cre
     return centers, sizes, logp
 
 
+_MIN_CORRELATED_DB = 0.25  # below this, correlated residuals are taken as chance
+_CORR_CHUNK = 512
+
+
 def _noise_check(readings: Readings, x: float, y: float) -> ModelOptions | None:
     """The reading model the residuals at ``(x, y)`` call for, or None when they agree
-    with it: their mean standardized square beyond 3 standard errors of its χ² spread
-    above 1 adds the excess as shadowing."""
+    with it.
+
+    Two checks, the larger shadowing wins: their mean standardized square beyond 3
+    standard errors of its χ² spread above 1 adds the excess variance as shadowing;
+    and residuals correlated between bins within the correlation length (the
+    shadowing's signature, :func:`_correlated_shadowing`) call for that much shadowing
+    even when their spread looks right, because correlated errors taken for
+    independent ones make the region too small."""
     r, opt = readings, readings.options
     n = int(r.present.sum())
     if n < 5:
@@ -288,13 +298,36 @@ def _noise_check(readings: Readings, x: float, y: float) -> ModelOptions | None:
         if m.any():
             lev[k] = float(np.average(r.value[m] - shape[m], weights=1.0 / var[m]))
     res = r.value[p] - shape[p] - lev[r.level[p]]
+    wanted = opt.shadowing_db
     ratio = float(np.mean(res ** 2 / var[p]))
     band = 3.0 * math.sqrt(2.0 / max(n - 3, 1))
     if ratio > 1.0 + band:
         excess = float(np.mean(res ** 2) - np.mean(var[p]))
         if excess > 0.0:
-            return replace(opt, shadowing_db=math.sqrt(opt.shadowing_db ** 2 + excess))
-    return None
+            wanted = math.sqrt(opt.shadowing_db ** 2 + excess)
+    if opt.shadowing_db == 0.0:
+        corr = _correlated_shadowing(r.xy[p], res, var[p], opt.shadowing_corr_m)
+        if corr >= _MIN_CORRELATED_DB:
+            wanted = max(wanted, corr)
+    return replace(opt, shadowing_db=wanted) if wanted > opt.shadowing_db else None
+
+
+def _correlated_shadowing(xy: np.ndarray, res: np.ndarray, var: np.ndarray, corr_m: float
+                          ) -> float:
+    """The shadowing (dB) whose correlation ``exp(−r/ℓ)`` best explains the products of
+    residuals of distinct bins: ``s² = Σ w ρ e_i e_j / Σ w ρ²`` with ``w = 1/(v_i v_j)``
+    (least squares of the products on the correlation), 0 when negative."""
+    num = den = 0.0
+    for a in range(0, res.size, _CORR_CHUNK):
+        blk = slice(a, a + _CORR_CHUNK)
+        d = np.hypot(xy[blk, None, 0] - xy[None, :, 0], xy[blk, None, 1] - xy[None, :, 1])
+        rho = np.exp(-d / corr_m)
+        rows = np.arange(rho.shape[0])
+        rho[rows, rows + a] = 0.0  # a bin with itself holds its noise, not the correlation
+        w = rho / (var[blk, None] * var[None, :])
+        num += float(np.sum(w * res[blk, None] * res[None, :]))
+        den += float(np.sum(w * rho))
+    return math.sqrt(num / den) if den > 0.0 and num > 0.0 else 0.0
 
 
 def _region(centers: np.ndarray, sizes: np.ndarray, idx: np.ndarray, support: BaseGeometry
