@@ -22,31 +22,39 @@ Examples
 
 from .fast import FastEvaluator
 from .metrics import (
+    CLEARANCE_RULES,
     DEFAULT_CLEARANCE,
     ETA_CONSTANT,
     Metrics,
+    RouteDistances,
+    check_rules,
     check_weights,
     direction_diversity,
     line_directions,
     metrics,
     objective_value,
+    route_distances,
     route_penalty,
     routes_inside,
 )
 from .objective import VARIABLES_PER_ROBOT, PatrolObjective
 
 __all__ = [
+    "CLEARANCE_RULES",
     "DEFAULT_CLEARANCE",
     "ETA_CONSTANT",
     "VARIABLES_PER_ROBOT",
     "FastEvaluator",
     "Metrics",
     "PatrolObjective",
+    "RouteDistances",
+    "check_rules",
     "check_weights",
     "direction_diversity",
     "line_directions",
     "metrics",
     "objective_value",
+    "route_distances",
     "route_penalty",
     "routes_inside",
 ]

@@ -7,8 +7,11 @@ exact polygons of :mod:`geometry.observations`:
 * β = 1 − area(∪E_r) / Σ area(E_r): overlap of the robots' explicit regions;
 * γ = area((T \\ ∪E_r) ∩ M) / area(M): what only cooperation triangulates;
 * δ: diversity of the robots' line directions (see :func:`direction_diversity`);
-* η: 0 when every route grown by the clearance lies in M, else a large constant plus
-  the area outside, so infeasible candidates still rank;
+* η: 0 when every route keeps the clearance c from ∂M (its distance to the walls and
+  obstacles, and the route inside M) and routes of different robots keep the separation
+  from each other (the distance between their rings); else a large constant plus an
+  amount that ranks infeasible candidates (the route grown by c outside M, and each
+  distance's shortfall); see :func:`route_penalty`;
 * τ = area(T ∩ M) / area(M): the noise-free chance a uniformly placed reference emitter
   can be located.
 
@@ -32,6 +35,10 @@ from geometry.sensing import SHAPE_SIDES, antenna_offsets
 __all__ = [
     "ETA_CONSTANT",
     "DEFAULT_CLEARANCE",
+    "CLEARANCE_RULES",
+    "RouteDistances",
+    "route_distances",
+    "check_rules",
     "Metrics",
     "line_directions",
     "direction_diversity",
@@ -46,6 +53,11 @@ __all__ = [
 #: −w·α − w·γ − w·δ gain (weights are at most 10, each metric at most 1).
 ETA_CONSTANT = 100.0
 DEFAULT_CLEARANCE = 0.5
+#: How η tests the clearance from walls: ``"exact"`` (the distance from each route to ∂M,
+#: the default) or ``"buffer"`` (the paper reproduction's rule: the route grown by GEOS's
+#: polygonal buffer, ``quad_segs=4``, lies in M; its round joins lie inside the true
+#: distance, so routes may come up to about 2 % of c closer).
+CLEARANCE_RULES = ("exact", "buffer")
 
 
 @dataclass(frozen=True)
@@ -123,42 +135,161 @@ def _check_clearance(clearance: float) -> None:
         raise InputError("clearance", "", "a distance >= 0 m", describe(clearance))
 
 
+def check_rules(clearance: float, separation: float, rule: str) -> None:
+    """Validate the route rules: clearance and separation finite and >= 0, a known rule.
+
+    Raises
+    ------
+    InputError
+        Naming ``clearance``, ``separation`` or ``clearance_rule``.
+    """
+    _check_clearance(clearance)
+    if not isinstance(separation, (int, float)) or isinstance(separation, bool) or \
+            not math.isfinite(separation) or separation < 0:
+        raise InputError("separation", "", "a distance >= 0 m", describe(separation))
+    if rule not in CLEARANCE_RULES:
+        raise InputError("clearance_rule", "", " or ".join(CLEARANCE_RULES), describe(rule))
+
+
 def _grown_routes(patrols: Sequence[Patrol], clearance: float) -> np.ndarray:
     routes = np.array([p.route for p in patrols], dtype=object)
     return shapely.buffer(routes, clearance, quad_segs=4) if clearance > 0 else routes
 
 
+@dataclass(frozen=True)
+class RouteDistances:
+    """How far the routes keep from the walls and from each other, exactly.
+
+    Attributes
+    ----------
+    wall
+        (R,) distance from each route (its ring) to ∂M, metres.
+    inside
+        (R,) whether each route lies in M (``covers``; touching ∂M counts as inside).
+    between
+        (R, R) distance between the rings of robots i and j (0 on the diagonal).
+    """
+
+    wall: np.ndarray
+    inside: np.ndarray
+    between: np.ndarray
+
+    @property
+    def min_wall(self) -> float:
+        """The smallest wall distance of a route inside M; 0 when a route leaves M."""
+        if not len(self.wall):
+            return math.inf
+        return float(np.min(np.where(self.inside, self.wall, 0.0)))
+
+    @property
+    def min_between(self) -> float:
+        """The smallest distance between routes of different robots (inf for one robot)."""
+        n = len(self.wall)
+        if n < 2:
+            return math.inf
+        return float(np.min(self.between[np.triu_indices(n, 1)]))
+
+
+def route_distances(patrols: Sequence[Patrol], free: shapely.Geometry) -> RouteDistances:
+    """The exact distances of :class:`RouteDistances` (shapely, on the route rings).
+
+    Examples
+    --------
+    >>> from geometry import Patrol
+    >>> free = shapely.box(0.0, 0.0, 20.0, 10.0)
+    >>> d = route_distances([Patrol("sq", (5.0, 5.0), 0.0, 4.0),
+    ...                      Patrol("sq", (12.0, 5.0), 0.0, 4.0)], free)
+    >>> round(d.min_wall, 9), round(d.min_between, 9)
+    (3.0, 3.0)
+    """
+    rings = np.array([p.route for p in patrols], dtype=object)
+    shapely.prepare(free)  # in place; repeated tests against M get faster
+    wall = np.asarray(shapely.distance(rings, free.boundary), dtype=float)
+    inside = np.asarray(shapely.covers(free, rings), dtype=bool)
+    between = np.zeros((len(rings), len(rings)))
+    if len(rings) > 1:
+        i, j = np.triu_indices(len(rings), 1)
+        d = shapely.distance(rings[i], rings[j])
+        between[i, j] = d
+        between[j, i] = d
+    return RouteDistances(wall, inside, between)
+
+
 def routes_inside(patrols: Sequence[Patrol], free: shapely.Geometry,
-                  clearance: float = DEFAULT_CLEARANCE) -> np.ndarray:
-    """Per patrol, whether its route grown by ``clearance`` lies in free space (the test
-    behind η), as a bool array."""
-    _check_clearance(clearance)
+                  clearance: float = DEFAULT_CLEARANCE, *, rule: str = "exact") -> np.ndarray:
+    """Per patrol, whether its route keeps ``clearance`` from ∂M inside M (the wall test
+    behind η, by ``rule``), as a bool array."""
+    check_rules(clearance, 0.0, rule)
     if not patrols:
         return np.zeros(0, dtype=bool)
     shapely.prepare(free)  # in place; repeated containment tests against M get faster
-    return np.asarray(shapely.covers(free, _grown_routes(patrols, clearance)), dtype=bool)
+    if rule == "buffer" or clearance == 0:
+        return np.asarray(shapely.covers(free, _grown_routes(patrols, clearance)), dtype=bool)
+    d = route_distances(patrols, free)
+    return d.inside & (d.wall >= clearance)
 
 
 def route_penalty(patrols: Sequence[Patrol], free: shapely.Geometry,
-                  clearance: float = DEFAULT_CLEARANCE) -> float:
-    """η: 0 when every route grown by ``clearance`` lies in free space, else C + area outside."""
-    _check_clearance(clearance)
+                  clearance: float = DEFAULT_CLEARANCE, *, separation: float = 0.0,
+                  rule: str = "exact") -> float:
+    """η: 0 when every route keeps the rules, else ``ETA_CONSTANT`` plus an amount that ranks.
+
+    Parameters
+    ----------
+    patrols
+        One patrol per robot.
+    free
+        The free map M.
+    clearance
+        Distance c every route keeps from walls and obstacles, metres.
+    separation
+        Distance the routes of different robots keep from each other, metres; 0 lets
+        them cross (the paper's rule).
+    rule
+        ``"exact"``: a route is feasible when it lies in M and its ring's distance to ∂M
+        is at least c.  ``"buffer"`` (the paper reproduction): when the ring grown by
+        GEOS's buffer (``quad_segs=4``) lies in M.
+
+    Notes
+    -----
+    The amount: per route breaking the wall rule, the area of the route grown by c
+    (the buffer) outside M, plus, by the exact rule, the shortfall ``c − distance``
+    (``c`` for a route leaving M); with zero clearance, the route's length outside M.  Per
+    pair of robots closer than the separation, ``separation − distance``.  Two routes
+    may nest (one ring inside the other's polygon) when their rings keep the separation:
+    robots drive on the rings only.
+    """
+    check_rules(clearance, separation, rule)
     if not patrols:
         return 0.0
     grown = _grown_routes(patrols, clearance)
     shapely.prepare(free)  # in place; repeated containment tests against M get faster
-    inside = shapely.covers(free, grown)
-    if np.all(inside):
-        return 0.0
-    outside = shapely.difference(grown[~inside], free)
-    # A bare ring (zero clearance) has no area; its length outside still ranks candidates.
-    amount = float(np.sum(shapely.area(outside)) + (0.0 if clearance > 0
-                                                      else np.sum(shapely.length(outside))))
-    return ETA_CONSTANT + amount
+    ok = np.asarray(shapely.covers(free, grown), dtype=bool)
+    exact = rule == "exact" and clearance > 0
+    pairs = separation > 0 and len(patrols) > 1
+    dist = route_distances(patrols, free) if exact or pairs else None
+    amount = 0.0
+    if dist is not None and exact:
+        short = np.where(dist.inside, np.maximum(clearance - dist.wall, 0.0), clearance)
+        ok = dist.inside & (dist.wall >= clearance)
+        amount += float(np.sum(short[~ok]))
+    if not np.all(ok):
+        outside = shapely.difference(grown[~ok], free)
+        # A bare ring (zero clearance) has no area; its length outside still ranks candidates.
+        amount += float(np.sum(shapely.area(outside)) + (0.0 if clearance > 0
+                                                         else np.sum(shapely.length(outside))))
+    feasible = bool(np.all(ok))
+    if dist is not None and pairs:
+        pair = dist.between[np.triu_indices(len(patrols), 1)]
+        close = pair < separation
+        feasible = feasible and not bool(np.any(close))
+        amount += float(np.sum(separation - pair[close]))
+    return 0.0 if feasible else ETA_CONSTANT + amount
 
 
 def metrics(patrols: Sequence[Patrol], world: Map, sensing: Sensing,
             weights: Sequence[float], *, clearance: float = DEFAULT_CLEARANCE,
+            separation: float = 0.0, rule: str = "exact",
             cov: Coverage | None = None) -> Metrics:
     """All metrics of one configuration, and f.
 
@@ -174,6 +305,10 @@ def metrics(patrols: Sequence[Patrol], world: Map, sensing: Sensing,
         w1..w4.
     clearance
         Robot clearance from walls and obstacles, metres.
+    separation
+        Distance between the routes of different robots, metres (0: they may cross).
+    rule
+        How the clearance is tested (:data:`CLEARANCE_RULES`, :func:`route_penalty`).
     cov
         Coverage already built for these patrols, to skip rebuilding it.
     """
@@ -188,7 +323,7 @@ def metrics(patrols: Sequence[Patrol], world: Map, sensing: Sensing,
     tau = shapely.intersection(cov.joint, m_free).area / m_area
     gamma = max(tau - alpha, 0.0)  # T ⊇ ∪E_r, so (T \ ∪E_r) ∩ M = T ∩ M minus ∪E_r ∩ M
     delta = direction_diversity(patrols, sensing.antenna)
-    eta = route_penalty(patrols, m_free, clearance)
+    eta = route_penalty(patrols, m_free, clearance, separation=separation, rule=rule)
     f = objective_value(alpha, beta, gamma, delta, eta, w)
     return Metrics(float(alpha), float(max(beta, 0.0)), float(gamma), delta, eta,
                    float(tau), f)

@@ -18,7 +18,7 @@ from geometry import Map, Patrol, Sensing
 from geometry.errors import InputError
 from geometry.sensing import SHAPE_SIDES, edge_length_bounds, shape_sides
 
-from .metrics import DEFAULT_CLEARANCE, Metrics, check_weights, metrics
+from .metrics import DEFAULT_CLEARANCE, Metrics, check_rules, check_weights, metrics
 
 __all__ = ["PatrolObjective", "VARIABLES_PER_ROBOT"]
 
@@ -41,6 +41,12 @@ class PatrolObjective:
         w1..w4.
     clearance
         Robot clearance from walls and obstacles, metres.
+    separation
+        Distance the routes of different robots keep from each other, metres; 0 (the
+        default here; :func:`planner.design` defaults to 2 × clearance) lets them cross.
+    clearance_rule
+        How η tests the clearance: ``"exact"`` (distances) or ``"buffer"`` (the paper
+        reproduction's polygonal buffer); :func:`objectives.metrics.route_penalty`.
 
     Notes
     -----
@@ -66,6 +72,8 @@ class PatrolObjective:
     sensing: Sensing
     weights: tuple[float, float, float, float]
     clearance: float = DEFAULT_CLEARANCE
+    separation: float = 0.0
+    clearance_rule: str = "exact"
     _bounds: tuple[tuple[float, float], ...] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -75,6 +83,7 @@ class PatrolObjective:
         for k, s in enumerate(self.shapes):
             shape_sides(s, source=f"shapes[{k}]")
         object.__setattr__(self, "weights", check_weights(self.weights))
+        check_rules(self.clearance, self.separation, self.clearance_rule)
         x0, y0, x1, y1 = self.world.bounds
         rows: list[tuple[float, float]] = []
         for k, s in enumerate(self.shapes):
@@ -111,7 +120,8 @@ class PatrolObjective:
     def metrics(self, x: Sequence[float] | np.ndarray) -> Metrics:
         """All metrics of one decision vector."""
         return metrics(self.decode(x), self.world, self.sensing, self.weights,
-                       clearance=self.clearance)
+                       clearance=self.clearance, separation=self.separation,
+                       rule=self.clearance_rule)
 
     def __call__(self, x: Sequence[float] | np.ndarray) -> float | np.ndarray:
         """f of one vector (D,) or of a population (D, S), giving (S,)."""

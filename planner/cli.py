@@ -57,6 +57,7 @@ class Arguments:
     shapes: tuple[str, ...]
     weights: tuple[float, float, float, float]
     clearance: float
+    separation: float | None
     options: DesignOptions
     out: Path
     quiet: bool
@@ -81,6 +82,12 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--weights", default=default_weights,
                    help=f"w1,w2,w3,w4 in [0, {MAX_WEIGHT:g}] (default {default_weights})")
     p.add_argument("--clearance", default="0.5", help="robot clearance in metres (default 0.5)")
+    p.add_argument("--separation", default=None,
+                   help="distance between routes of different robots, metres "
+                        "(default 2 x clearance)")
+    p.add_argument("--allow-crossing", action="store_true",
+                   help="routes of different robots may cross (the paper's rule: only the "
+                        "map constrains them)")
     p.add_argument("--seed", default="0", help="seed of the search (default 0)")
     p.add_argument("--maxiter", default=None,
                    help="most generations of differential evolution (default: by sensing)")
@@ -121,6 +128,12 @@ def parse_args(argv: Sequence[str] | None = None) -> Arguments:
     threshold = parse_number("--threshold-dbm", a.threshold_dbm)
     range_m = _optional_number("--sensing-range", a.sensing_range, low=0.0, strict=True)
     clearance = parse_number("--clearance", a.clearance, low=0.0)
+    separation = _optional_number("--separation", a.separation, low=0.0)
+    if a.allow_crossing and separation is not None:
+        raise InputError("--allow-crossing", "", "no --separation with it",
+                         f"--separation {a.separation}")
+    if a.allow_crossing:
+        separation = 0.0
     seed = parse_int("--seed", a.seed, minimum=0)
     maxiter = None if a.maxiter is None else parse_int("--maxiter", a.maxiter, minimum=1)
     popsize = parse_int("--popsize", a.popsize, minimum=5)
@@ -138,7 +151,8 @@ def parse_args(argv: Sequence[str] | None = None) -> Arguments:
     options = DesignOptions(seed=seed, maxiter=maxiter, popsize=popsize, workers=workers,
                             refine=a.refine)
     return Arguments(world=world, sensing=sensing, shapes=shapes, weights=weights,
-                     clearance=clearance, options=options, out=out, quiet=a.quiet,
+                     clearance=clearance, separation=separation, options=options, out=out,
+                     quiet=a.quiet,
                      map_path=a.map)
 
 
@@ -188,7 +202,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     try:
         result = design(args.world, args.shapes, args.sensing, args.weights,
-                        clearance=args.clearance, options=args.options, callback=progress)
+                        clearance=args.clearance, separation=args.separation,
+                        options=args.options, callback=progress)
     finally:
         if bar is not None:
             bar.close()
@@ -203,8 +218,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     if plan.metrics.eta > 0:
         # Still written: the user may want to see it.  But a robot should not drive it.
         print(f"{PROG}: warning: some route comes closer than {args.clearance:g} m to a "
-              f"wall or obstacle, or leaves the map (eta = {plan.metrics.eta:.3f}); raise "
-              f"--maxiter or --popsize, or loosen --clearance", file=sys.stderr)
+              f"wall or obstacle, leaves the map, or comes closer than the separation to "
+              f"another robot's route (eta = {plan.metrics.eta:.3f}); raise --maxiter or "
+              f"--popsize, or loosen --clearance or --separation", file=sys.stderr)
     return 0
 
 

@@ -21,7 +21,8 @@ from .plan import Plan
 from .search import Progress, SearchResult, search_de
 
 __all__ = ["DEFAULT_WEIGHTS", "REFINEMENTS", "DesignOptions", "DesignResult", "check_fits",
-           "default_init", "default_maxiter", "design", "fits_map"]
+           "constraints_record", "default_init", "default_maxiter", "design", "fits_map",
+           "separation_for"]
 
 
 #: The default weights w1..w4 of ``f = −w1·α + w2·β − w3·γ − w4·δ + η`` (plan-routes'
@@ -182,8 +183,30 @@ def check_fits(shapes: Sequence[str], world: Map, sensing: Sensing, clearance: f
                              f"none in {map_name}")
 
 
+def separation_for(clearance: float, separation: float | None) -> float:
+    """The separation between robots' routes: ``separation``, or 2 × clearance for None.
+
+    Examples
+    --------
+    >>> separation_for(0.5, None), separation_for(0.5, 0.0)
+    (1.0, 0.0)
+    """
+    return 2.0 * float(clearance) if separation is None else float(separation)
+
+
+def constraints_record(clearance: float, separation: float, clearance_rule: str
+                       ) -> dict[str, object] | None:
+    """``plan.yaml``'s ``constraints`` block; None (no block) for the paper's rule, the
+    polygonal buffer without separation, so that the paper study's files stay as they were."""
+    if clearance_rule == "buffer" and separation == 0:
+        return None
+    return {"clearance_m": round(float(clearance), 6), "separation_m": round(float(separation), 6),
+            "clearance_rule": clearance_rule}
+
+
 def design(world: Map, shapes: Sequence[str], sensing: Sensing,
            weights: Sequence[float], *, clearance: float = 0.5,
+           separation: float | None = None, clearance_rule: str = "exact",
            options: DesignOptions = DesignOptions(),
            callback: Callable[[Progress], bool | None] | None = None) -> DesignResult:
     """Design the patrols of a swarm.
@@ -200,6 +223,14 @@ def design(world: Map, shapes: Sequence[str], sensing: Sensing,
         w1..w4 of f (:data:`DEFAULT_WEIGHTS` is plan-routes' default).
     clearance
         Robot clearance from walls and obstacles, metres.
+    separation
+        Distance the routes of different robots keep from each other, metres; None:
+        2 × clearance; 0 lets them cross (the paper's rule, ``--allow-crossing``).
+    clearance_rule
+        ``"exact"`` (every route's distance to ∂M at least the clearance) or
+        ``"buffer"`` (the paper's: the route grown by a polygonal buffer lies in M); see
+        :func:`objectives.metrics.route_penalty`.  The paper study passes ``"buffer"``
+        and ``separation=0``.
     options
         Search and refinement knobs.
     callback
@@ -232,7 +263,9 @@ def design(world: Map, shapes: Sequence[str], sensing: Sensing,
     >>> print(result.summary())  # doctest: +ELLIPSIS
     search: DE ran its 2 generations (24 candidates scored), exact f ...
     """
-    objective = PatrolObjective(world, tuple(shapes), sensing, tuple(weights), clearance)
+    separation = separation_for(clearance, separation)
+    objective = PatrolObjective(world, tuple(shapes), sensing, tuple(weights), clearance,
+                                separation, clearance_rule)
     maxiter = options.maxiter if options.maxiter is not None else default_maxiter(sensing)
     init = options.init if options.init is not None else default_init(sensing)
     found = search_de(objective, seed=options.seed, maxiter=maxiter, popsize=options.popsize,
@@ -253,9 +286,10 @@ def design(world: Map, shapes: Sequence[str], sensing: Sensing,
         raise RuntimeError("refinement returned a worse exact objective")
     record = _search_record(options, maxiter, init, found, m_search)
     weights = tuple(float(w) for w in weights)
+    rules = constraints_record(clearance, separation, clearance_rule)
     search_plan = Plan.from_patrols(world, sensing, weights, m_search,
                                     objective.decode(found.x), seed=options.seed,
-                                    search=record)
+                                    search=record, constraints=rules)
     plan = search_plan
     if options.refine == "casadi":
         record = {**record, "method": "de+casadi", "refine_status": status,
@@ -263,7 +297,7 @@ def design(world: Map, shapes: Sequence[str], sensing: Sensing,
                   "refine_points": options.refine_points,
                   "refine_maxiter": options.refine_maxiter}
         plan = Plan.from_patrols(world, sensing, weights, m_final, objective.decode(x),
-                                 seed=options.seed, search=record)
+                                 seed=options.seed, search=record, constraints=rules)
     return DesignResult(plan, found, m_search.f, m_final.f, status, improved, search_plan)
 
 

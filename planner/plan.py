@@ -3,7 +3,8 @@
 ``plan.yaml`` holds ``version``; ``generator``; ``map`` (boundary and obstacles used, in
 the map frame); ``sensing``; ``objective`` (weights and metric values); ``robots`` (id,
 shape, centroid, rotation_deg, edge_length_m, antenna_offsets_deg, waypoints in
-traversal order, the closing edge implied); plus ``seed`` and the search record.
+traversal order, the closing edge implied); plus ``seed``, the search record and the
+route rules kept (``constraints``; absent for the paper's rule).
 ``docs/outputs.md`` gives the units and frame of every field, ``docs/contracts.md`` the
 file contract.
 """
@@ -79,6 +80,9 @@ class Plan:
         What the search did: method, budgets, objective before and after refinement,
         solver status.  Only deterministic fields (no timings), so equal inputs give
         an equal file.
+    constraints
+        The route rules the plan keeps: ``{clearance_m, separation_m, clearance_rule}``;
+        None (no ``constraints`` block in the file) for the paper's rule.
     """
 
     world: Map
@@ -88,15 +92,18 @@ class Plan:
     robots: tuple[RobotPlan, ...]
     seed: int | None = None
     search: dict[str, Any] = field(default_factory=dict)
+    constraints: dict[str, Any] | None = None
 
     @classmethod
     def from_patrols(cls, world: Map, sensing: Sensing, weights: tuple[float, ...],
                      metrics: Metrics, patrols: list[Patrol], *, seed: int | None = None,
-                     search: dict[str, Any] | None = None) -> Plan:
+                     search: dict[str, Any] | None = None,
+                     constraints: dict[str, Any] | None = None) -> Plan:
         """A plan of ``patrols``, robots named ``robot0``, ``robot1``, ... in order."""
         robots = tuple(RobotPlan(f"robot{k}", p, antenna_offsets(p.shape, sensing.antenna))
                        for k, p in enumerate(patrols))
-        return cls(world, sensing, tuple(weights), metrics, robots, seed, dict(search or {}))
+        return cls(world, sensing, tuple(weights), metrics, robots, seed, dict(search or {}),
+                   None if constraints is None else dict(constraints))
 
 
 def rotation_deg(patrol: Patrol) -> float:
@@ -130,7 +137,7 @@ def plan_to_dict(plan: Plan) -> dict[str, Any]:
             "waypoints": [[_f(x), _f(y)] for x, y in r.waypoints],
         })
     world = plan.world.to_dict()
-    return {
+    out: dict[str, Any] = {
         "version": PLAN_VERSION,
         "generator": {"package": "emitter-patrol", "version": package_version()},
         "map": world,
@@ -143,6 +150,9 @@ def plan_to_dict(plan: Plan) -> dict[str, Any]:
         "seed": plan.seed,
         "search": plan.search,
     }
+    if plan.constraints is not None:
+        out["constraints"] = plan.constraints
+    return out
 
 
 def dump_plan(plan: Plan) -> str:

@@ -15,6 +15,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+import shapely
 from scipy.optimize import OptimizeResult, differential_evolution
 from scipy.stats import qmc
 
@@ -165,10 +166,11 @@ def feasible_population(objective: PatrolObjective, n: int, rng: np.random.Gener
     """A start population whose robots' routes lie in the map.
 
     A Latin hypercube over the box (as scipy's default), then, robot by robot, every
-    member whose route grown by the clearance leaves the free map is redrawn uniformly
-    in that robot's box until it fits (at most ``max_rounds`` rounds; a member that
-    never fits keeps its last draw).  Robots are placed independently, so the members
-    may still overlap one another; the objective's β and γ sort that out.
+    member whose route breaks the clearance (the objective's rule) or comes closer than
+    the separation to an earlier robot's route is redrawn uniformly in that robot's box
+    until it fits (at most ``max_rounds`` rounds; a member that never fits keeps its
+    last draw).  The robots' regions may still overlap one another; the objective's β
+    and γ sort that out.
 
     Parameters
     ----------
@@ -187,19 +189,32 @@ def feasible_population(objective: PatrolObjective, n: int, rng: np.random.Gener
     bounds = np.asarray(objective.bounds, dtype=float)
     lo, hi = bounds[:, 0], bounds[:, 1]
     pop = lo + qmc.LatinHypercube(d=objective.dimension, rng=rng).random(n) * (hi - lo)
-    def fits(shape: str, v: np.ndarray) -> np.ndarray:
-        return routes_inside([Patrol(shape, (cx, cy), w, e) for cx, cy, w, e in v],
-                             objective.world.free, objective.clearance)
+    free = objective.world.free
 
-    for r, shape in enumerate(objective.shapes):
-        cols = slice(VARIABLES_PER_ROBOT * r, VARIABLES_PER_ROBOT * (r + 1))
-        bad = ~fits(shape, pop[:, cols])
+    def fits(r: int, rows: np.ndarray) -> np.ndarray:
+        shape = objective.shapes[r]
+        mine = [Patrol(shape, (cx, cy), w, e) for cx, cy, w, e in pop[rows, cols_of(r)]]
+        ok = routes_inside(mine, free, objective.clearance, rule=objective.clearance_rule)
+        if objective.separation > 0 and r > 0:
+            rings = np.array([p.route for p in mine], dtype=object)
+            for q in range(r):
+                theirs = np.array([Patrol(objective.shapes[q], (cx, cy), w, e).route
+                                   for cx, cy, w, e in pop[rows, cols_of(q)]], dtype=object)
+                ok &= shapely.distance(rings, theirs) >= objective.separation
+        return ok
+
+    def cols_of(r: int) -> slice:
+        return slice(VARIABLES_PER_ROBOT * r, VARIABLES_PER_ROBOT * (r + 1))
+
+    for r in range(len(objective.shapes)):
+        cols = cols_of(r)
+        bad = ~fits(r, np.arange(n))
         for _ in range(max_rounds):
             if not bad.any():
                 break
             pop[bad, cols] = rng.uniform(lo[cols], hi[cols],
                                          size=(int(bad.sum()), VARIABLES_PER_ROBOT))
-            bad[bad] = ~fits(shape, pop[bad, cols])
+            bad[bad] = ~fits(r, np.flatnonzero(bad))
     return pop
 
 

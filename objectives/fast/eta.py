@@ -1,5 +1,6 @@
-"""η, the route penalty, for whole populations: each route grown by the clearance, tested
-against M exactly by Green's theorem, with the reference deciding the doubtful cases."""
+"""η, the route penalty, for whole populations: each route's exact distance to ∂M and to
+the other robots' routes, the route grown by the clearance measured outside M by Green's
+theorem (to rank infeasible ones), with the reference deciding the doubtful cases."""
 
 from __future__ import annotations
 
@@ -13,7 +14,7 @@ from ..objective import VARIABLES_PER_ROBOT, PatrolObjective
 from .boundary import FreeBoundary
 from .green import segment_integral
 
-__all__ = ["RoutePenalty"]
+__all__ = ["RoutePenalty", "segment_distance"]
 
 # GEOS buffer parameters used by objectives.metrics.route_penalty.
 _QUAD_SEGS = 4
@@ -60,6 +61,41 @@ def _stack_routes(xs: list[np.ndarray], ys: list[np.ndarray]) -> Polygons:
     return _poly_from_xy(px.reshape(m, S * R), py.reshape(m, S * R))
 
 
+def _point_segment(p: np.ndarray, a: np.ndarray, d: np.ndarray) -> np.ndarray:
+    dd = (d * d).sum(axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = np.clip(((p - a) * d).sum(axis=-1) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
+    r = p - a - t[..., None] * d
+    return np.hypot(r[..., 0], r[..., 1])
+
+
+def segment_distance(p0: np.ndarray, p1: np.ndarray, q0: np.ndarray, q1: np.ndarray
+                     ) -> np.ndarray:
+    """Distance between segments p0p1 and q0q1, broadcast over leading axes (last axis xy).
+
+    Two segments that do not cross are closest at an end of one of them; a proper
+    crossing (each segment's ends strictly on both sides of the other) is distance 0.
+
+    Examples
+    --------
+    >>> a, b = np.array([0.0, 0.0]), np.array([2.0, 0.0])
+    >>> float(segment_distance(a, b, np.array([1.0, 1.0]), np.array([3.0, 2.0])))
+    1.0
+    >>> float(segment_distance(a, b, np.array([1.0, 1.0]), np.array([1.0, -1.0])))
+    0.0
+    """
+    d1, d2 = p1 - p0, q1 - q0
+    dist = np.minimum(np.minimum(_point_segment(p0, q0, d2), _point_segment(p1, q0, d2)),
+                      np.minimum(_point_segment(q0, p0, d1), _point_segment(q1, p0, d1)))
+
+    def cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+    crossing = ((cross(d1, q0 - p0) * cross(d1, q1 - p0) < 0)
+                & (cross(d2, p0 - q0) * cross(d2, p1 - q0) < 0))
+    return np.where(crossing, 0.0, dist)
+
+
 def _bounds(f0: np.ndarray, fd: np.ndarray) -> tuple[np.ndarray, ...]:
     """Where ``f0 + t·fd >= 0`` holds for every edge (row): the clipped interval
     ``lo, hi`` in [0, 1], the per-edge bounds ``lb, ub`` and the unclipped ``t_in, t_out``."""
@@ -88,16 +124,23 @@ class RoutePenalty:
 
     Notes
     -----
+    By the exact rule (the default) a route is feasible when its first vertex lies in M
+    and the distance from its ring to ∂M, the least distance between a route edge and a
+    nearby ∂M segment (:func:`segment_distance`), is at least the clearance; the routes
+    of two robots, when their rings keep the separation.  Infeasible routes rank by the
+    reference's amount: their grown route's area outside M plus each shortfall.
+
     The reference's grown route is GEOS's buffer of the closed route with
     ``quad_segs=4``.  For a regular polygon that buffer is rebuilt here point for point
     (:meth:`_grown_polygons`: offset edges, fillets of ``int(turn / (π/8) + 0.5)`` equal
     chords, the mitred inner offset as a hole when the inradius exceeds the clearance),
-    and its area outside M is exact by Green's theorem (:meth:`_area_in_map`).  A route is
-    surely *out* when that area exceeds 1e-9 m², surely *covered* when ∂M stays more than
-    tol away from it and its first vertex lies in M.  Only an undecided or near-degenerate
-    candidate (the grown route touching ∂M within tol, a vertex of M on a polygon's
-    boundary), or one with zero clearance that is not surely covered, goes through the
-    reference ``route_penalty``.
+    and its area outside M is exact by Green's theorem (:meth:`_area_in_map`).  By the
+    ``"buffer"`` rule (the paper's) that area alone decides: a route is surely *out* when
+    it exceeds 1e-9 m², surely *covered* when ∂M stays more than tol away from it and its
+    first vertex lies in M.  Only an undecided or near-degenerate candidate (a distance
+    within tol of the clearance or the separation, the grown route touching ∂M within
+    tol, a vertex of M on a polygon's boundary), or one with zero clearance that is not
+    surely covered, goes through the reference ``route_penalty``.
     """
 
     def __init__(self, objective: PatrolObjective, sides: Sequence[int], boundary: FreeBoundary,
@@ -107,10 +150,91 @@ class RoutePenalty:
         self.boundary = boundary
         self.tol = tol
         self.clearance = float(objective.clearance)
+        self.separation = float(objective.separation)
+        self.rule = objective.clearance_rule
         self._patterns: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
 
     def __call__(self, x: np.ndarray, verts: list[np.ndarray]) -> np.ndarray:
         """(S,) η of the candidates ``x`` (D, S), whose route vertices are ``verts``."""
+        c = self.clearance
+        if self.rule == "exact" and c > 0:
+            bad, amount, ref = self._exact_walls(x, verts)
+        else:
+            eta, ref = self._buffer_walls(x, verts)
+            bad, amount = eta > 0, np.maximum(eta - ETA_CONSTANT, 0.0)
+        if self.separation > 0 and len(self.sides) > 1:
+            s_bad, s_amount, s_doubt = self._separation(verts)
+            bad, amount, ref = bad | s_bad, amount + s_amount, ref | s_doubt
+            eta = np.where(bad, ETA_CONSTANT + amount, 0.0)
+        elif self.rule == "exact" and c > 0:
+            eta = np.where(bad, ETA_CONSTANT + amount, 0.0)
+        for k in np.flatnonzero(ref):
+            eta[k] = route_penalty(self.objective.decode(x[:, k]), self.objective.world.free, c,
+                                   separation=self.separation, rule=self.rule)
+        return eta
+
+    def _separation(self, verts: list[np.ndarray]
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per candidate: some pair of routes closer than the separation, the summed
+        shortfall, and a doubt flag (a distance within tol of the separation)."""
+        sep = self.separation
+        m = max(v.shape[1] for v in verts)
+        # Every ring padded to m vertices by repeating its last one (zero-length edges
+        # are points of the ring), so that all pairs go through one call.
+        ring = np.stack([np.concatenate([v, np.repeat(v[:, -1:], m - v.shape[1], axis=1)],
+                                        axis=1) for v in verts], axis=1)      # (S, R, m, 2)
+        nxt = np.roll(ring, -1, axis=2)
+        i, j = np.triu_indices(len(verts), 1)
+        d = segment_distance(ring[:, i, :, None], nxt[:, i, :, None],
+                             ring[:, j, None, :], nxt[:, j, None, :]).min(axis=(2, 3))
+        close = d < sep
+        return (close.any(axis=1), np.where(close, sep - d, 0.0).sum(axis=1),
+                (np.abs(d - sep) <= 4 * self.tol).any(axis=1))
+
+    def _exact_walls(self, x: np.ndarray, verts: list[np.ndarray]
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Per candidate: some route inside M closer than c to ∂M or not inside M, the
+        ranking amount (grown route outside M plus the shortfall), and a doubt flag."""
+        S, R = x.shape[1], len(self.sides)
+        n_routes = S * R
+        c = self.clearance
+        ring = _stack_routes([v[:, :, 0].T for v in verts], [v[:, :, 1].T for v in verts])
+        rx, ry = ring["x"], ring["y"]
+        pad = c + 4 * self.tol
+        mb = self.boundary.box
+        near = ((mb[None, :, 0] <= rx.max(axis=0)[:, None] + pad)
+                & (mb[None, :, 2] >= rx.min(axis=0)[:, None] - pad)
+                & (mb[None, :, 1] <= ry.max(axis=0)[:, None] + pad)
+                & (mb[None, :, 3] >= ry.min(axis=0)[:, None] - pad))
+        q_p, k_p = np.nonzero(near)
+        wall = np.full(n_routes, np.inf)
+        if len(q_p):
+            a, b = self.boundary.a[k_p], self.boundary.b[k_p]
+            px, py = np.take(rx, q_p, axis=1), np.take(ry, q_p, axis=1)      # (m, P)
+            p0 = np.stack([px, py], axis=-1)
+            p1 = np.roll(p0, -1, axis=0)
+            d = segment_distance(p0, p1, a[None], b[None]).min(axis=0)
+            np.minimum.at(wall, q_p, d)
+        inside = self.boundary.contains(rx[0], ry[0])
+        ok = inside & (wall >= c)
+        doubt = np.abs(wall - c) <= 4 * self.tol
+        amount = np.zeros(n_routes)
+        bad_routes = np.flatnonzero(~ok)
+        if len(bad_routes):
+            outer, hole, has_hole = self._grown_polygons(x)
+            sel = ~ok[q_p]
+            g_amount, g_doubt = self._outside(outer, hole, has_hole, q_p[sel], k_p[sel],
+                                              n_routes)
+            short = c - np.where(inside, np.minimum(wall, c), 0.0)
+            amount = np.where(ok, 0.0, np.maximum(g_amount, 0.0) + short)
+            doubt |= ~ok & g_doubt
+        return ((~ok).reshape(S, R).any(axis=1), amount.reshape(S, R).sum(axis=1),
+                doubt.reshape(S, R).any(axis=1))
+
+    def _buffer_walls(self, x: np.ndarray, verts: list[np.ndarray]
+                      ) -> tuple[np.ndarray, np.ndarray]:
+        """(S,) η of the wall rule ``"buffer"`` (the paper's; also any rule at zero
+        clearance), and which candidates the reference must decide."""
         S = x.shape[1]
         R = len(self.sides)
         c = self.clearance
@@ -151,9 +275,7 @@ class RoutePenalty:
             ref = doubt | (~covered.all(axis=1) & ~any_out)
         else:
             ref = ~covered.all(axis=1)
-        for k in np.flatnonzero(ref):
-            eta[k] = route_penalty(self.objective.decode(x[:, k]), self.objective.world.free, c)
-        return eta
+        return eta, ref
 
     def _outside(self, outer: Polygons, hole: Polygons, has_hole: np.ndarray, q_p: np.ndarray,
                  k_p: np.ndarray, n_routes: int) -> tuple[np.ndarray, np.ndarray]:

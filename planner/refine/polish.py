@@ -201,7 +201,7 @@ def refine_casadi(objective: PatrolObjective, x0: Sequence[float] | np.ndarray, 
     clearance = objective.clearance if clearance is None else float(clearance)
     fun_start = float(objective(x_start))
     sur = SmoothSurrogate(objective, int(n_points), sharpness, int(seed))
-    con = ClearanceConstraints(objective, sur.xs, sur.x, clearance)
+    con = ClearanceConstraints(objective, sur.xs, sur.x, clearance, x_start=x_start)
     f_fn = ca.Function("fsur", [sur.x], [sur.f])
     run = solve(objective, x_start, sur.x, sur.f, f_fn, con.g, con.lbg, max_iter)
     return _accept(objective, x_start, fun_start, run)

@@ -100,8 +100,10 @@ def plan_task(study: PaperStudy, key: Sequence[Any]) -> dict[str, Any]:
                             popsize=b.popsize, workers=1, refine="casadi",
                             refine_points=b.refine_points, refine_maxiter=b.refine_maxiter)
     start = time.perf_counter()
+    # The paper's rule (docs/model.md): clearance by the polygonal buffer, routes of
+    # different robots free to cross, so that the reproduction stays a reproduction.
     result = design(world, scenario.shapes, sensing, study.weights_for(scenario),
-                    options=options)
+                    separation=0.0, clearance_rule="buffer", options=options)
     seconds = time.perf_counter() - start
     if result.search_plan is None:  # design always sets it; a guard for the type
         raise RuntimeError("design returned no search plan")
