@@ -183,10 +183,16 @@ class RoutePenalty:
         # are points of the ring), so that all pairs go through one call.
         ring = np.stack([np.concatenate([v, np.repeat(v[:, -1:], m - v.shape[1], axis=1)],
                                         axis=1) for v in verts], axis=1)      # (S, R, m, 2)
-        nxt = np.roll(ring, -1, axis=2)
         i, j = np.triu_indices(len(verts), 1)
-        d = segment_distance(ring[:, i, :, None], nxt[:, i, :, None],
-                             ring[:, j, None, :], nxt[:, j, None, :]).min(axis=(2, 3))
+        lo, hi = ring.min(axis=2), ring.max(axis=2)                            # (S, R, 2)
+        gap = np.maximum(lo[:, j] - hi[:, i], lo[:, i] - hi[:, j]).max(axis=2)  # (S, P)
+        d = np.where(gap > 0, gap, 0.0)        # a lower bound; exact where it matters:
+        s_k, p_k = np.nonzero(gap <= sep + 4 * self.tol)
+        if len(s_k):
+            a, b = ring[s_k, i[p_k]], ring[s_k, j[p_k]]                         # (K, m, 2)
+            d[s_k, p_k] = segment_distance(
+                a[:, :, None], np.roll(a, -1, axis=1)[:, :, None],
+                b[:, None, :], np.roll(b, -1, axis=1)[:, None, :]).min(axis=(1, 2))
         close = d < sep
         return (close.any(axis=1), np.where(close, sep - d, 0.0).sum(axis=1),
                 (np.abs(d - sep) <= 4 * self.tol).any(axis=1))
