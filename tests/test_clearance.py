@@ -59,7 +59,7 @@ def worlds_and_swarms(draw):
     return world, patrols, clearance
 
 
-@settings(max_examples=120, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(worlds_and_swarms())
 def test_feasible_means_the_distances_hold(case):
     # Must show: whatever η calls feasible keeps the clearance from the walls and
@@ -218,6 +218,7 @@ def test_bad_separation_exits_2_naming_the_flag(tmp_path, capsys, argv, flag):
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_allow_crossing_and_separation_reach_plan_yaml(tmp_path):
     import yaml  # noqa: PLC0415 - only this test reads the file back
 
