@@ -447,36 +447,43 @@ def _smoothed_pattern(gain_dbi: float, floor_db: float) -> tuple[np.ndarray, np.
     """The mean (dBi) and variance (dB²) of the directional gain in dB when the angle
     has a Gaussian spread, tabulated against the spread (``_TABLE_SIGMA``, rows) and
     |θ| in [0, π] (columns)."""
-    from scipy.ndimage import gaussian_filter1d  # noqa: PLC0415 - only directional logs need it
-
     g = 10.0 ** (gain_dbi / 10.0)
     theta = np.linspace(-np.pi, np.pi, _TABLE_THETA, endpoint=False)
     db = 10.0 * np.log10(np.maximum(np.sinc(g * theta) ** 2, 10.0 ** (-floor_db / 10.0)) * g)
-    step = 2.0 * np.pi / _TABLE_THETA
-
-    def smooth(v: np.ndarray, s: float) -> np.ndarray:
-        return v if s == 0.0 else gaussian_filter1d(v, s / step, mode="wrap", truncate=5.0)
-
-    mean = np.stack([smooth(db, s) for s in _TABLE_SIGMA])
-    var = np.maximum(np.stack([smooth(db * db, s) for s in _TABLE_SIGMA]) - mean ** 2, 0.0)
+    # A Gaussian smoothing on the circle is a product in Fourier space (the angle wraps).
+    k = np.fft.rfftfreq(_TABLE_THETA, d=1.0 / _TABLE_THETA)
+    kernel = np.exp(-0.5 * (_TABLE_SIGMA[:, None] * k[None, :]) ** 2)
+    mean = np.fft.irfft(np.fft.rfft(db)[None, :] * kernel, n=_TABLE_THETA, axis=1)
+    mean2 = np.fft.irfft(np.fft.rfft(db * db)[None, :] * kernel, n=_TABLE_THETA, axis=1)
+    var = np.maximum(mean2 - mean ** 2, 0.0)
     half = _TABLE_THETA // 2  # θ = 0 onwards; the pattern is even in θ
     # |θ| = π wraps to -π: the first column again closes the table.
     mean = np.concatenate([mean[:, half:], mean[:, :1]], axis=1)
     var = np.concatenate([var[:, half:], var[:, :1]], axis=1)
-    return mean, var
+    return np.ascontiguousarray(mean), np.ascontiguousarray(var)
 
 
-def _lookup(table: np.ndarray, sigma: np.ndarray, theta: np.ndarray) -> np.ndarray:
-    """Bilinear lookup of a :func:`_smoothed_pattern` table at spreads and |θ|."""
+def _theta_index(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Column and weight of |θ| in a :func:`_smoothed_pattern` table."""
+    ft = np.abs(theta) * ((_TABLE_THETA // 2) / np.pi)
+    j0 = np.minimum(ft.astype(np.int64), _TABLE_THETA // 2 - 1)
+    return j0, ft - j0
+
+
+def _lookup(table: np.ndarray, sigma: np.ndarray, j0: np.ndarray, wt: np.ndarray) -> np.ndarray:
+    """Bilinear lookup of a :func:`_smoothed_pattern` table at spreads ``sigma`` and the
+    columns of :func:`_theta_index`."""
     fs = np.interp(sigma, _TABLE_SIGMA, np.arange(_TABLE_SIGMA.size))
     i0 = np.minimum(fs.astype(np.int64), _TABLE_SIGMA.size - 2)
     ws = fs - i0
-    ft = np.abs(theta) * ((_TABLE_THETA // 2) / np.pi)
-    j0 = np.minimum(ft.astype(np.int64), _TABLE_THETA // 2 - 1)
-    wt = ft - j0
-    lo = table[i0, j0] * (1.0 - wt) + table[i0, j0 + 1] * wt
-    hi = table[i0 + 1, j0] * (1.0 - wt) + table[i0 + 1, j0 + 1] * wt
-    return lo * (1.0 - ws) + hi * ws
+    width = table.shape[1]
+    flat = table.ravel()
+    at = i0 * width + j0
+    lo = flat.take(at)
+    lo += (flat.take(at + 1) - lo) * wt
+    hi = flat.take(at + width)
+    hi += (flat.take(at + width + 1) - hi) * wt
+    return lo + (hi - lo) * ws
 
 
 def _lobe(r: Readings, dx: np.ndarray, dy: np.ndarray, d2: np.ndarray, sel: slice | np.ndarray,
@@ -498,12 +505,13 @@ def _lobe(r: Readings, dx: np.ndarray, dy: np.ndarray, d2: np.ndarray, sel: slic
     swing = (dy * dy * sxx - 2.0 * dx * dy * sxy + dx * dx * syy) / (d2 * d2)
     yaw2 = r.yaw_sigma[sel] ** 2
     mean_t, var_t = _smoothed_pattern(float(opt.gain_dbi), float(opt.pattern_floor_db))
-    gain = _lookup(mean_t, np.sqrt(yaw2 + r.turn_var[sel] + swing), theta)
+    j0, wt = _theta_index(theta)
+    gain = _lookup(mean_t, np.sqrt(yaw2 + r.turn_var[sel] + swing), j0, wt)
     if not jitter:
         return gain, None
     # The jitter is random per reading; the turn and the swing are known, so only the
     # jitter spreads the bin's mean reading.
-    return gain, _lookup(var_t, np.broadcast_to(np.sqrt(yaw2), theta.shape), theta)
+    return gain, _lookup(var_t, np.broadcast_to(np.sqrt(yaw2), theta.shape), j0, wt)
 
 
 def _block(r: Readings, pts: np.ndarray) -> np.ndarray:
