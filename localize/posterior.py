@@ -306,28 +306,48 @@ def _noise_check(readings: Readings, x: float, y: float) -> ModelOptions | None:
         if excess > 0.0:
             wanted = math.sqrt(opt.shadowing_db ** 2 + excess)
     if opt.shadowing_db == 0.0:
-        corr = _correlated_shadowing(r.xy[p], res, var[p], opt.shadowing_corr_m)
+        corr = _correlated_shadowing(r.xy[p], res, var[p], r.level[p], opt.shadowing_corr_m)
         if corr >= _MIN_CORRELATED_DB:
             wanted = max(wanted, corr)
     return replace(opt, shadowing_db=wanted) if wanted > opt.shadowing_db else None
 
 
-def _correlated_shadowing(xy: np.ndarray, res: np.ndarray, var: np.ndarray, corr_m: float
-                          ) -> float:
-    """The shadowing (dB) whose correlation ``exp(−r/ℓ)`` best explains the products of
-    residuals of distinct bins: ``s² = Σ w ρ e_i e_j / Σ w ρ²`` with ``w = 1/(v_i v_j)``
-    (least squares of the products on the correlation), 0 when negative."""
+def _correlated_shadowing(xy: np.ndarray, res: np.ndarray, var: np.ndarray, level: np.ndarray,
+                          corr_m: float) -> float:
+    """The shadowing (dB) whose correlation best explains the products of residuals of
+    distinct bins, 0 when none does.
+
+    ``s² = Σ w ρc e_i e_j / Σ w ρc²`` over pairs ``i ≠ j`` with ``w = 1/(v_i v_j)``: least
+    squares of the products on the correlation.  ``ρc`` is ``ρ = exp(−r/ℓ)`` centred the
+    way the residuals are: each level's fitted value (its weighted mean residual, weights
+    ``1/v``) takes out the shadowing its bins share, so that a raw ``ρ`` would find a
+    third of it."""
+    n_lev = int(level.max()) + 1
+    a = np.zeros((res.size, n_lev))
+    a[np.arange(res.size), level] = 1.0 / var
+    a /= a.sum(axis=0, keepdims=True)
+    rho_a = np.zeros((res.size, n_lev))  # Σ_l ρ_il a_l, per level of l
+    for lo in range(0, res.size, _CORR_CHUNK):
+        blk = slice(lo, lo + _CORR_CHUNK)
+        rho_a[blk] = _rho(xy, blk, corr_m) @ a
+    a_rho_a = a.T @ rho_a
     num = den = 0.0
-    for a in range(0, res.size, _CORR_CHUNK):
-        blk = slice(a, a + _CORR_CHUNK)
-        d = np.hypot(xy[blk, None, 0] - xy[None, :, 0], xy[blk, None, 1] - xy[None, :, 1])
-        rho = np.exp(-d / corr_m)
+    for lo in range(0, res.size, _CORR_CHUNK):
+        blk = slice(lo, lo + _CORR_CHUNK)
+        rho = _rho(xy, blk, corr_m)
+        rc = (rho - rho_a[blk][:, level] - rho_a[:, level[blk]].T
+              + a_rho_a[level[blk]][:, level])
         rows = np.arange(rho.shape[0])
-        rho[rows, rows + a] = 0.0  # a bin with itself holds its noise, not the correlation
-        w = rho / (var[blk, None] * var[None, :])
+        rc[rows, rows + lo] = 0.0  # a bin with itself holds its noise, not the correlation
+        w = rc / (var[blk, None] * var[None, :])
         num += float(np.sum(w * res[blk, None] * res[None, :]))
-        den += float(np.sum(w * rho))
+        den += float(np.sum(w * rc))
     return math.sqrt(num / den) if den > 0.0 and num > 0.0 else 0.0
+
+
+def _rho(xy: np.ndarray, blk: slice, corr_m: float) -> np.ndarray:
+    d = np.hypot(xy[blk, None, 0] - xy[None, :, 0], xy[blk, None, 1] - xy[None, :, 1])
+    return np.exp(-d / corr_m)
 
 
 def _region(centers: np.ndarray, sizes: np.ndarray, idx: np.ndarray, support: BaseGeometry
@@ -398,6 +418,9 @@ def posterior(logs: RssLog | Sequence[RssLog], world: Map | BaseGeometry | None 
     better = _noise_check(readings, *centers[best]) if readings.heard else None
     if better is not None:
         readings = with_shadowing(readings, better.shadowing_db)
+        # The first pass's maximum stays an anchor: the second pass must not lose a
+        # sharp mode the first one found.
+        seeds = np.vstack([seeds, centers[best][None, :]])
         centers, sizes, logp = _refine(readings, support, seeds, **kw)
         best = int(np.argmax(logp))
     mass = _masses(logp, sizes)
