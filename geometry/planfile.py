@@ -9,11 +9,15 @@ Only the fields the readers need are validated; the rest (``objective``, ``gener
 ``seed``, ``search``) is ignored, so later additions to the writer do not break old
 readers.  The fields read are::
 
-    version: 1
+    version: 1 or 2
     map: {boundary, obstacles, geo_origin}          # the native map form
     sensing: {antenna, gain_dbi, sensing_range_m, threshold_dbm, theta_min_deg?}
-    robots:
+    robots:                                         # version 1
       - {id, shape, centroid, rotation_deg, edge_length_m, antenna_offsets_deg, waypoints}
+    phases:                                         # version 2
+      - {index, robots: [... as in version 1 ...]}
+    transits:                                       # version 2
+      - {robot, from_phase, to_phase, waypoints}
 
 Every problem raises :class:`~geometry.errors.InputError` (a :class:`MapError` for the
 ``map`` section, a :class:`ShapeError` for an unknown shape) with a one-line message naming
@@ -36,14 +40,37 @@ from .maps.reading import one_line_error, read_yaml_mapping
 from .sensing import DEFAULT_THETA_MIN, SHAPE_SIDES, Sensing
 from .shapes import Patrol
 
-__all__ = ["PLAN_FILE_VERSION", "WAYPOINT_TOLERANCE", "PlanFile", "load_plan"]
+__all__ = ["PLAN_FILE_VERSION", "PLAN_FILE_VERSIONS", "WAYPOINT_TOLERANCE", "PlanFile",
+           "PlanPhase", "PlanTransit", "load_plan"]
 
-#: The ``version`` this reader understands.
+#: The ``version`` of a single placement.
 PLAN_FILE_VERSION = 1
+#: The versions this reader understands: 1, a placement; 2, a schedule of phases.
+PLAN_FILE_VERSIONS = (1, 2)
 
 #: Largest distance (metres) between a waypoint in the file and the vertex rebuilt from
 #: ``centroid``, ``rotation_deg`` and ``edge_length_m``.  The writer rounds to 1e-6.
 WAYPOINT_TOLERANCE = 1e-3
+
+
+@dataclass(frozen=True)
+class PlanPhase:
+    """One phase of a schedule (version 2), or the one placement of a version 1 plan."""
+
+    index: int
+    robot_ids: tuple[str, ...]
+    patrols: tuple[Patrol, ...]
+    antenna_offsets: tuple[tuple[float, ...], ...]
+
+
+@dataclass(frozen=True)
+class PlanTransit:
+    """A robot's transit from ``from_phase`` to ``to_phase``: (k, 2) waypoints."""
+
+    robot: str
+    from_phase: int
+    to_phase: int
+    waypoints: np.ndarray
 
 
 @dataclass(frozen=True)
@@ -66,6 +93,13 @@ class PlanFile:
         (``(0.0,)`` for omni).
     source
         The path the plan was read from.
+    version
+        1 (a placement) or 2 (a schedule of phases).
+    phases
+        Every phase, in driving order; a version 1 plan has one.  ``robot_ids``,
+        ``patrols`` and ``antenna_offsets`` above are those of phase 0.
+    transits
+        A version 2 plan's transits between phases (none for version 1).
     """
 
     world: Map
@@ -74,6 +108,9 @@ class PlanFile:
     patrols: tuple[Patrol, ...]
     antenna_offsets: tuple[tuple[float, ...], ...]
     source: str
+    version: int = 1
+    phases: tuple[PlanPhase, ...] = ()
+    transits: tuple[PlanTransit, ...] = ()
 
 
 # --------------------------------------------------------------------------- helpers
@@ -180,8 +217,9 @@ def _patrol(source: str, field: str, shape: str, centroid: tuple[float, float],
                f"waypoint {best[1]} off by {best[0]:.4g} m")
 
 
-def _robot(source: str, k: int, raw: Any, antenna: str) -> tuple[str, Patrol, tuple[float, ...]]:
-    prefix = f"robots[{k}]"
+def _robot(source: str, k: int, raw: Any, antenna: str, root: str = "robots"
+           ) -> tuple[str, Patrol, tuple[float, ...]]:
+    prefix = f"{root}[{k}]"
     r = _mapping(source, prefix, raw, "a robot mapping (id, shape, centroid, rotation_deg, "
                  "edge_length_m, antenna_offsets_deg, waypoints)")
     rid = _require(source, r, prefix, "id")
@@ -218,6 +256,78 @@ def _robot(source: str, k: int, raw: Any, antenna: str) -> tuple[str, Patrol, tu
 # --------------------------------------------------------------------------- entry point
 
 
+def _robots(source: str, data: dict[str, Any], antenna: str, root: str = "robots"
+            ) -> tuple[tuple[str, ...], tuple[Patrol, ...], tuple[tuple[float, ...], ...]]:
+    """Ids, patrols and antenna offsets of a ``robots`` list (``root`` names it)."""
+    key = root.rsplit(".", 1)[-1]
+    robots = data.get(key)
+    if key not in data:
+        raise _err(source, root, f"the required key {key!r}", "no such key")
+    if not isinstance(robots, list) or not robots:
+        raise _err(source, root, "a non-empty list of robots", describe(robots))
+    ids: list[str] = []
+    patrols: list[Patrol] = []
+    offsets: list[tuple[float, ...]] = []
+    for k, raw in enumerate(robots):
+        rid, patrol, off = _robot(source, k, raw, antenna, root)
+        if rid in ids:
+            raise _err(source, f"{root}[{k}].id", "an id unique in the plan",
+                       f"{rid!r}, also {root}[{ids.index(rid)}].id")
+        ids.append(rid)
+        patrols.append(patrol)
+        offsets.append(off)
+    return tuple(ids), tuple(patrols), tuple(offsets)
+
+
+def _phases(source: str, data: dict[str, Any], antenna: str) -> tuple[PlanPhase, ...]:
+    """The ``phases`` of a version 2 plan: the same robot ids in every phase."""
+    raw = _require(source, data, "", "phases")
+    if not isinstance(raw, list) or not raw:
+        raise _err(source, "phases", "a non-empty list of phases", describe(raw))
+    out: list[PlanPhase] = []
+    for k, item in enumerate(raw):
+        ph = _mapping(source, f"phases[{k}]", item, "a phase mapping (index, objective, robots)")
+        index = _require(source, ph, f"phases[{k}]", "index")
+        if index != k or isinstance(index, bool):
+            raise _err(source, f"phases[{k}].index", f"{k} (phases in order from 0)",
+                       describe(index))
+        ids, patrols, offsets = _robots(source, ph, antenna, f"phases[{k}].robots")
+        if out and ids != out[0].robot_ids:
+            raise _err(source, f"phases[{k}].robots", "the robot ids of phases[0], in order",
+                       ", ".join(ids))
+        out.append(PlanPhase(k, ids, patrols, offsets))
+    return tuple(out)
+
+
+def _transits(source: str, data: dict[str, Any], phases: tuple[PlanPhase, ...]
+              ) -> tuple[PlanTransit, ...]:
+    raw = _require(source, data, "", "transits")
+    if not isinstance(raw, list):
+        raise _err(source, "transits", "a list of transits", describe(raw))
+    out = []
+    for k, item in enumerate(raw):
+        prefix = f"transits[{k}]"
+        t = _mapping(source, prefix, item,
+                     "a transit mapping (robot, from_phase, to_phase, waypoints)")
+        robot = str(_require(source, t, prefix, "robot"))
+        if robot not in phases[0].robot_ids:
+            raise _err(source, f"{prefix}.robot", "a robot id of the phases", describe(robot))
+        ends = []
+        for key in ("from_phase", "to_phase"):
+            v = _require(source, t, prefix, key)
+            if isinstance(v, bool) or not isinstance(v, int) or not 0 <= v < len(phases):
+                raise _err(source, f"{prefix}.{key}", f"a phase index in 0..{len(phases) - 1}",
+                           describe(v))
+            ends.append(v)
+        wp = _require(source, t, prefix, "waypoints")
+        if not isinstance(wp, list) or len(wp) < 2:
+            raise _err(source, f"{prefix}.waypoints", "a list of at least 2 [x, y] points",
+                       describe(wp))
+        pts = np.array([_pair(source, f"{prefix}.waypoints[{i}]", v) for i, v in enumerate(wp)])
+        out.append(PlanTransit(robot, ends[0], ends[1], pts))
+    return tuple(out)
+
+
 def load_plan(path: str | os.PathLike[str]) -> PlanFile:
     """Read and validate a ``plan.yaml``.
 
@@ -229,12 +339,14 @@ def load_plan(path: str | os.PathLike[str]) -> PlanFile:
     Returns
     -------
     PlanFile
-        The map, sensing model, robot ids, patrols and antenna offsets (radians).
+        The map, sensing model, robot ids, patrols and antenna offsets (radians); for a
+        version 2 schedule also every phase and transit (the top-level robots are then
+        those of phase 0).
 
     Raises
     ------
     InputError
-        The file is missing, not YAML, not a mapping, of another ``version``, or a field
+        The file is missing, not YAML, not a mapping, of a ``version`` other than 1 or 2, or a field
         the readers need is missing or unusable -- including waypoints that disagree (by
         more than 1e-3 m) with the patrol given by the robot's centroid, rotation and
         edge length.  The one-line message names the file and the field.
@@ -242,24 +354,20 @@ def load_plan(path: str | os.PathLike[str]) -> PlanFile:
     source = str(path)
     data = _read_mapping(path)
     version = _require(source, data, "", "version")
-    if not isinstance(version, int) or isinstance(version, bool) or version != PLAN_FILE_VERSION:
-        raise _err(source, "version", f"{PLAN_FILE_VERSION} (the plan format this reader knows)",
+    if not isinstance(version, int) or isinstance(version, bool) or \
+            version not in PLAN_FILE_VERSIONS:
+        raise _err(source, "version", "1 or 2 (the plan formats this reader knows)",
                    describe(version))
     world = _map(source, data)
     sensing = _sensing(source, data)
-    robots = _require(source, data, "", "robots")
-    if not isinstance(robots, list) or not robots:
-        raise _err(source, "robots", "a non-empty list of robots", describe(robots))
-    ids: list[str] = []
-    patrols: list[Patrol] = []
-    offsets: list[tuple[float, ...]] = []
-    for k, raw in enumerate(robots):
-        rid, patrol, off = _robot(source, k, raw, sensing.antenna)
-        if rid in ids:
-            raise _err(source, f"robots[{k}].id", "an id unique in the plan",
-                       f"{rid!r}, also robots[{ids.index(rid)}].id")
-        ids.append(rid)
-        patrols.append(patrol)
-        offsets.append(off)
-    return PlanFile(world=world, sensing=sensing, robot_ids=tuple(ids), patrols=tuple(patrols),
-                    antenna_offsets=tuple(offsets), source=source)
+    if version == 1:
+        ids, patrols, offsets = _robots(source, data, sensing.antenna)
+        phases = (PlanPhase(0, ids, patrols, offsets),)
+        transits: tuple[PlanTransit, ...] = ()
+    else:
+        phases = _phases(source, data, sensing.antenna)
+        transits = _transits(source, data, phases)
+    first = phases[0]
+    return PlanFile(world=world, sensing=sensing, robot_ids=first.robot_ids,
+                    patrols=first.patrols, antenna_offsets=first.antenna_offsets, source=source,
+                    version=version, phases=phases, transits=transits)

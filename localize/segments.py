@@ -4,6 +4,7 @@ poses alone, grouped across laps (:func:`segment_log`, :class:`Run`)."""
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -373,8 +374,8 @@ def _pieces(t: np.ndarray, xy: np.ndarray, yaw: np.ndarray, min_edge_length: flo
     return kept
 
 
-def _snap(pieces: list[_Piece], waypoints: np.ndarray) -> None:
-    """Snap edges and turns that match the plan's patrol to its edges and vertices.
+def _snap(pieces: list[_Piece], routes: Sequence[np.ndarray]) -> None:
+    """Snap edges and turns that match the plan's patrols to their edges and vertices.
 
     Notes
     -----
@@ -384,9 +385,12 @@ def _snap(pieces: list[_Piece], waypoints: np.ndarray) -> None:
     heading taken from the plan), and a turn whose apex lies within
     :data:`GROUP_DISTANCE_M` of a vertex of the plan is snapped to that vertex.  Rows and
     groups are found from the log alone either way; runs that match nothing in the plan
-    keep their fitted geometry.
+    keep their fitted geometry.  ``routes`` holds the robot's route in every phase of a
+    schedule (one route for a version 1 plan): each run snaps to the closest edge or
+    vertex of any phase, that is to the phase whose route it drove.
     """
-    ends = np.roll(waypoints, -1, axis=0)
+    waypoints = np.concatenate([np.asarray(w, dtype=float) for w in routes])
+    ends = np.concatenate([np.roll(np.asarray(w, dtype=float), -1, axis=0) for w in routes])
     dirs = ends - waypoints
     headings = np.arctan2(dirs[:, 1], dirs[:, 0])
     for p in pieces:
@@ -577,7 +581,10 @@ def segment_log(log: RssLog, *, plan: PlanFile | None = None,
         pieces = _pieces(t, xy, yaw, min_len)
         next_id = _group(pieces, next_id)
         if plan is not None and robot in plan.robot_ids:
-            _snap(pieces, plan.patrols[plan.robot_ids.index(robot)].waypoints)
+            k = plan.robot_ids.index(robot)
+            phases = plan.phases or ()
+            _snap(pieces, [ph.patrols[k].waypoints for ph in phases]
+                  or [plan.patrols[k].waypoints])
 
         runs.extend(_antenna_runs(log, robot, rows, t, pieces))
     return runs

@@ -27,6 +27,7 @@ from .design import DEFAULT_WEIGHTS, REFINEMENTS, DesignOptions, check_fits, des
 from .exports import ExportReport, export_plan
 from .figure import draw_plan
 from .plan import Plan, rotation_deg, write_plan
+from .schedule import DEFAULT_METHOD, METHODS, Schedule, ScheduleOptions
 from .search import Progress
 
 __all__ = ["Arguments", "PROG", "main", "parse_args"]
@@ -45,7 +46,17 @@ _FLAGS = {
     "search_de.workers": "--workers",
     "check_fits.shapes": "--shapes",
     "parse_shapes.shapes": "--shapes",
+    "ScheduleOptions.phases": "--phases",
+    "ScheduleOptions.target_tau": "--target-tau",
+    "ScheduleOptions.max_phases": "--max-phases",
+    "ScheduleOptions.laps": "--laps",
+    "ScheduleOptions.speed": "--speed",
+    "connect_scheduler.address": "--scheduler",
 }
+
+#: The flags that make plan-routes design a schedule of phases (plan.yaml version 2).
+SCHEDULE_FLAGS = ("phases", "target_tau", "max_phases", "phase_method", "laps", "speed",
+                  "scheduler")
 
 
 @dataclass(frozen=True)
@@ -61,6 +72,8 @@ class Arguments:
     out: Path
     quiet: bool
     map_path: str
+    schedule: ScheduleOptions | None = None
+    scheduler: str | None = None
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -88,6 +101,20 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--workers", default="1", help="processes scoring each generation")
     p.add_argument("--refine", default="casadi", choices=REFINEMENTS,
                    help="local refinement after the global search (default casadi)")
+    p.add_argument("--phases", default=None,
+                   help="a schedule of N phases (placements of the whole swarm, patrolled in "
+                        "turn), or auto: the fewest reaching --target-tau (plan.yaml version 2)")
+    p.add_argument("--target-tau", default=None,
+                   help="tau_schedule that --phases auto aims for, in (0, 1] (default 0.9)")
+    p.add_argument("--max-phases", default=None,
+                   help="most phases --phases auto tries (default 8); if the target is not "
+                        "reached, the best schedule is written with a warning")
+    p.add_argument("--phase-method", default=None, choices=METHODS,
+                   help=f"how phases are chosen (default {DEFAULT_METHOD})")
+    p.add_argument("--laps", default=None, help="laps per phase (default 1)")
+    p.add_argument("--speed", default=None, help="driving speed in m/s (default 0.5)")
+    p.add_argument("--scheduler", default=None,
+                   help="Dask scheduler address for the voronoi cells (default: --workers)")
     p.add_argument("--out", default="plan-out", help="output folder (default ./plan-out)")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no table")
     return p
@@ -108,6 +135,30 @@ def _optional_number(flag: str, text: str | None, **bounds: float | bool) -> flo
     return None if text is None else parse_number(flag, text, **bounds)
 
 
+def _schedule(a: argparse.Namespace) -> ScheduleOptions | None:
+    """The schedule flags, checked; None when none is given (a single placement)."""
+    if all(getattr(a, name) is None for name in SCHEDULE_FLAGS):
+        return None
+    phases = None
+    if a.phases is not None and str(a.phases).strip().lower() != "auto":
+        try:
+            phases = parse_int("--phases", a.phases, minimum=1)
+        except InputError:
+            raise InputError("--phases", "", "auto or an integer >= 1",
+                             describe(a.phases)) from None
+    target = 0.9
+    if a.target_tau is not None:
+        target = parse_number("--target-tau", a.target_tau, low=0.0, strict=True)
+        if target > 1.0:
+            raise InputError("--target-tau", "", "a number in (0, 1]", describe(a.target_tau))
+    max_phases = 8 if a.max_phases is None else parse_int("--max-phases", a.max_phases,
+                                                          minimum=1)
+    laps = 1 if a.laps is None else parse_int("--laps", a.laps, minimum=1)
+    speed = 0.5 if a.speed is None else parse_number("--speed", a.speed, low=0.0, strict=True)
+    return ScheduleOptions(phases=phases, method=a.phase_method or DEFAULT_METHOD,
+                           target_tau=target, max_phases=max_phases, laps=laps, speed=speed)
+
+
 def parse_args(argv: Sequence[str] | None = None) -> Arguments:
     """Parse and check the command line; raises InputError on any bad argument."""
     a = _parser().parse_args(argv)
@@ -125,6 +176,7 @@ def parse_args(argv: Sequence[str] | None = None) -> Arguments:
     maxiter = None if a.maxiter is None else parse_int("--maxiter", a.maxiter, minimum=1)
     popsize = parse_int("--popsize", a.popsize, minimum=5)
     workers = parse_int("--workers", a.workers, minimum=1)
+    schedule = _schedule(a)
     out = Path(a.out)
     if out.exists() and not out.is_dir():
         raise InputError("--out", "", "a folder", f"a file at {out}")
@@ -139,7 +191,7 @@ def parse_args(argv: Sequence[str] | None = None) -> Arguments:
                             refine=a.refine)
     return Arguments(world=world, sensing=sensing, shapes=shapes, weights=weights,
                      clearance=clearance, options=options, out=out, quiet=a.quiet,
-                     map_path=a.map)
+                     map_path=a.map, schedule=schedule, scheduler=a.scheduler)
 
 
 def _table(plan: Plan) -> str:
@@ -171,10 +223,57 @@ def _write_outputs(plan: Plan, out: Path) -> tuple[list[Path], ExportReport]:
     return written, report
 
 
+def _schedule_table(schedule: Schedule) -> str:
+    """One line per phase, then the schedule's coverage and mission time."""
+    lines = [f"{'phase':<6} {'tau':>6} {'f':>9}  centre (m)"]
+    for k, plan in enumerate(schedule.phases):
+        c = [sum(r.patrol.centroid[i] for r in plan.robots) / len(plan.robots) for i in (0, 1)]
+        lines.append(f"{k:<6} {plan.metrics.tau:6.3f} {plan.metrics.f:9.4f}  "
+                     f"({c[0]:7.2f},{c[1]:7.2f})")
+    lines.append(f"schedule: {schedule.method}, {len(schedule.phases)} phases, "
+                 f"tau_schedule={schedule.tau:.3f} (target {schedule.target_tau:g}), "
+                 f"{schedule.laps} lap(s) at {schedule.speed:g} m/s: "
+                 f"{schedule.duration_s:.0f} s")
+    return "\n".join(lines)
+
+
+def _run_schedule(args: Arguments) -> int:
+    """``plan-routes`` with schedule flags: plan.yaml version 2 and the mission exports."""
+    # Schedules only: their exports and figure are not loaded for a single placement.
+    from geometry.atomic import atomic_write_text  # noqa: PLC0415
+    from .mission_exports import export_schedule  # noqa: PLC0415
+    from .schedule import dump_schedule, plan_schedule  # noqa: PLC0415
+    from .schedule_figure import draw_schedule  # noqa: PLC0415
+
+    if args.schedule is None:
+        raise RuntimeError("no schedule options")
+    schedule = plan_schedule(args.world, args.shapes, args.sensing, args.weights,
+                             clearance=args.clearance, options=args.options,
+                             schedule=args.schedule, scheduler=args.scheduler)
+    args.out.mkdir(parents=True, exist_ok=True)
+    written = [atomic_write_text(args.out / "plan.yaml", dump_schedule(schedule)),
+               draw_schedule(schedule, args.out / "routes.png")]
+    report = export_schedule(schedule, args.out)
+    written += list(report.files)
+    if not args.quiet:
+        print(_schedule_table(schedule))
+        for note in report.notes:
+            print(f"note: {note}")
+        print(f"wrote {len(written)} files to {args.out}/")
+    for note in schedule.notes:
+        print(f"{PROG}: warning: {note}", file=sys.stderr)
+    if any(p.metrics.eta > 0 for p in schedule.phases):
+        print(f"{PROG}: warning: some route comes closer than {args.clearance:g} m to a wall "
+              f"or obstacle, or leaves the map; raise --maxiter or --popsize", file=sys.stderr)
+    return 0
+
+
 @cli_errors(PROG, flags=_FLAGS)
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``plan-routes``."""
     args = parse_args(argv)
+    if args.schedule is not None:
+        return _run_schedule(args)
     bar = None
     if not args.quiet and sys.stderr.isatty():
         from tqdm import tqdm  # noqa: PLC0415 - only on a terminal

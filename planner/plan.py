@@ -4,6 +4,8 @@
 the map frame); ``sensing``; ``objective`` (weights and metric values); ``robots`` (id,
 shape, centroid, rotation_deg, edge_length_m, antenna_offsets_deg, waypoints in
 traversal order, the closing edge implied); plus ``seed`` and the search record.
+Version 2, a schedule of phases, holds ``schedule``, ``phases`` (each ``{index,
+objective, robots}``) and ``transits`` instead of ``objective`` and ``robots``.
 ``docs/outputs.md`` gives the units and frame of every field, ``docs/contracts.md`` the
 file contract.
 """
@@ -11,6 +13,7 @@ file contract.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from importlib import metadata
 from pathlib import Path
@@ -23,11 +26,14 @@ from geometry import Map, Patrol, Sensing, antenna_offsets
 from geometry.atomic import atomic_write_text
 from objectives import Metrics
 
-__all__ = ["PLAN_VERSION", "RobotPlan", "Plan", "package_version", "plan_to_dict",
-           "rotation_deg", "dump_plan", "write_plan"]
+__all__ = ["PLAN_VERSION", "SCHEDULE_PLAN_VERSION", "RobotPlan", "Plan", "package_version",
+           "plan_to_dict", "schedule_plan_to_dict", "rotation_deg", "dump_plan",
+           "dump_schedule_plan", "write_plan"]
 
-#: The ``version`` field of ``plan.yaml``.
+#: The ``version`` field of ``plan.yaml``: a single placement.
 PLAN_VERSION = 1
+#: The ``version`` of a schedule of phases (``schedule``, ``phases``, ``transits``).
+SCHEDULE_PLAN_VERSION = 2
 
 
 def package_version() -> str:
@@ -114,9 +120,8 @@ def _f(v: float, nd: int = 6) -> float:
     return 0.0 if out == 0 else out
 
 
-def plan_to_dict(plan: Plan) -> dict[str, Any]:
-    """The plan as the plain data written to ``plan.yaml``."""
-    s = plan.sensing
+def _robots(plan: Plan) -> list[dict[str, Any]]:
+    """The ``robots`` list of a placement, as version 1 writes it."""
     robots = []
     for r in plan.robots:
         p = r.patrol
@@ -129,26 +134,84 @@ def plan_to_dict(plan: Plan) -> dict[str, Any]:
             "antenna_offsets_deg": [_f(math.degrees(o)) for o in r.antenna_offsets],
             "waypoints": [[_f(x), _f(y)] for x, y in r.waypoints],
         })
-    world = plan.world.to_dict()
+    return robots
+
+
+def _sensing(s: Sensing) -> dict[str, Any]:
+    return {"antenna": s.antenna, "gain_dbi": _f(s.gain_dbi),
+            "sensing_range_m": _f(s.range_m), "threshold_dbm": _f(s.threshold_dbm),
+            "theta_min_deg": _f(math.degrees(s.theta_min))}
+
+
+def _objective(plan: Plan) -> dict[str, Any]:
+    return {"weights": [_f(w) for w in plan.weights],
+            **{k: _f(v, 9) for k, v in plan.metrics.as_dict().items()}}
+
+
+def _generator() -> dict[str, str]:
+    return {"package": "emitter-patrol", "version": package_version()}
+
+
+def plan_to_dict(plan: Plan) -> dict[str, Any]:
+    """The plan as the plain data written to ``plan.yaml``."""
     return {
         "version": PLAN_VERSION,
-        "generator": {"package": "emitter-patrol", "version": package_version()},
-        "map": world,
-        "sensing": {"antenna": s.antenna, "gain_dbi": _f(s.gain_dbi),
-                    "sensing_range_m": _f(s.range_m), "threshold_dbm": _f(s.threshold_dbm),
-                    "theta_min_deg": _f(math.degrees(s.theta_min))},
-        "objective": {"weights": [_f(w) for w in plan.weights],
-                      **{k: _f(v, 9) for k, v in plan.metrics.as_dict().items()}},
-        "robots": robots,
+        "generator": _generator(),
+        "map": plan.world.to_dict(),
+        "sensing": _sensing(plan.sensing),
+        "objective": _objective(plan),
+        "robots": _robots(plan),
         "seed": plan.seed,
         "search": plan.search,
     }
 
 
+def schedule_plan_to_dict(phases: Sequence[Plan], transits: Sequence[Any],
+                          schedule: dict[str, Any], search: dict[str, Any]) -> dict[str, Any]:
+    """A schedule of phases as the plain data of ``plan.yaml`` version 2.
+
+    Parameters
+    ----------
+    phases
+        One plan per phase, in driving order, all on the same map and sensing.
+    transits
+        Objects with ``robot``, ``from_phase``, ``to_phase`` and ``waypoints`` (k, 2).
+    schedule
+        ``{method, phases, tau, target_tau, laps, speed_m_s, duration_s}``.
+    search
+        How the phases were found (deterministic fields only).
+    """
+    first = phases[0]
+    return {
+        "version": SCHEDULE_PLAN_VERSION,
+        "generator": _generator(),
+        "map": first.world.to_dict(),
+        "sensing": _sensing(first.sensing),
+        "schedule": {k: (_f(v, 9) if isinstance(v, float) else v) for k, v in schedule.items()},
+        "phases": [{"index": k, "objective": _objective(p), "robots": _robots(p)}
+                   for k, p in enumerate(phases)],
+        "transits": [{"robot": t.robot, "from_phase": int(t.from_phase),
+                      "to_phase": int(t.to_phase),
+                      "waypoints": [[_f(x), _f(y)] for x, y in np.asarray(t.waypoints)]}
+                     for t in transits],
+        "seed": first.seed,
+        "search": search,
+    }
+
+
+def _dump(data: dict[str, Any]) -> str:
+    return yaml.safe_dump(data, sort_keys=False, default_flow_style=None, width=100)
+
+
 def dump_plan(plan: Plan) -> str:
     """``plan.yaml`` text: block style, keys in contract order."""
-    return yaml.safe_dump(plan_to_dict(plan), sort_keys=False, default_flow_style=None,
-                          width=100)
+    return _dump(plan_to_dict(plan))
+
+
+def dump_schedule_plan(phases: Sequence[Plan], transits: Sequence[Any],
+                       schedule: dict[str, Any], search: dict[str, Any]) -> str:
+    """``plan.yaml`` version 2 text (:func:`schedule_plan_to_dict`), block style."""
+    return _dump(schedule_plan_to_dict(phases, transits, schedule, search))
 
 
 def write_plan(plan: Plan, path: str | Path) -> Path:

@@ -130,7 +130,7 @@ _DELETE = object()
 
 # (case id, dotted path in the plan dict, new value, expected field, expected error class)
 BAD_FIELDS = [
-    ("wrong-version", "version", 2, "version", InputError),
+    ("wrong-version", "version", 3, "version", InputError),
     ("version-string", "version", "1", "version", InputError),
     ("no-version", "version", _DELETE, "version", InputError),
     ("no-map", "map", _DELETE, "map", InputError),

@@ -1,0 +1,534 @@
+"""Patrol schedules: several placements (phases) of one swarm that cover a site in turn.
+
+A phase is a placement of the whole swarm, the same robots and shapes.  The swarm patrols
+phase 0 for ``laps`` laps, transits, patrols phase 1, and so on; the schedule's coverage is
+τ_schedule = area(∪ T_phase ∩ M) / area(M).  Two ways to choose the phases
+(:data:`METHODS`):
+
+* ``voronoi``, the paper's proposal (divide and conquer): M is split into N centroidal
+  Voronoi cells (:func:`planner.partition.voronoi_cells`) and each cell gets a placement,
+  designed by :func:`planner.design` on the *phase region* (the cell grown by ``margin``,
+  clipped to M).  The phase region is the map of that design: its free space is inside M, so
+  every route, grown by the clearance, stays in M; the margin lets a route sit across the
+  cell's border, where its triangulated region still reaches into the cell.  The cells are
+  independent, so they are planned in parallel;
+* ``residual``: greedy.  Phase k is designed on M minus the core of what phases 0..k-1
+  triangulate (the covered region shrunk by ``margin``), so that its objective counts what
+  the earlier phases left, plus a band of ``margin`` around it; one phase after another.
+
+``phases=None`` (auto) takes the fewest phases that reach ``target_tau``, at most
+``max_phases``; when none does, the best schedule found is returned with
+``reached=False`` and a note (``plan-routes`` prints it as a warning).  The phases are
+then ordered for short transits (:func:`order_phases`) and each robot gets a transit from
+each phase to the next (:func:`transits_between`).
+"""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import itertools
+import math
+import multiprocessing
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+import shapely
+from shapely.geometry import MultiPolygon, Polygon
+
+from geometry import InputError, Map, Sensing
+from geometry.commandline import ignore_interrupts
+from geometry.errors import describe
+from geometry.maps.model import polygonal
+from geometry.observations import coverage
+from objectives import metrics
+
+from .design import DesignOptions, design, fits_map
+from .partition import voronoi_cells
+from .plan import Plan, dump_schedule_plan
+
+__all__ = ["METHODS", "DEFAULT_METHOD", "ScheduleOptions", "Transit", "Schedule",
+           "schedule_tau", "order_phases", "transits_between", "plan_schedule", "dump_schedule"]
+
+#: The phase methods :func:`plan_schedule` knows.
+METHODS = ("voronoi", "residual")
+#: The method of ``plan-routes --phase-method`` by default (benchmarks/RESULTS.md, "Issue 13:
+#: schedules", says why).
+DEFAULT_METHOD = "residual"
+
+#: A phase region that small (m²) is not worth a placement.
+_MIN_REGION = 1.0
+
+
+@dataclass(frozen=True)
+class ScheduleOptions:
+    """The knobs of a schedule.
+
+    Attributes
+    ----------
+    phases
+        Number of phases, or None for auto (the fewest reaching ``target_tau``).
+    method
+        ``"voronoi"`` or ``"residual"`` (:data:`METHODS`).
+    target_tau
+        τ_schedule that auto aims for, in (0, 1].
+    max_phases
+        Most phases auto tries.
+    laps
+        Laps the swarm drives in each phase before it moves on.
+    speed
+        Driving speed, m/s (the simulator's 0.5 m/s by default), for ``duration_s``.
+    margin
+        How far (m) a phase region reaches beyond its voronoi cell, or how deep the
+        residual method shrinks the covered region; None: half the sensing range.
+
+    Raises
+    ------
+    InputError
+        Naming ``ScheduleOptions`` and the keyword.
+    """
+
+    phases: int | None = None
+    method: str = DEFAULT_METHOD
+    target_tau: float = 0.9
+    max_phases: int = 8
+    laps: int = 1
+    speed: float = 0.5
+    margin: float | None = None
+
+    def __post_init__(self) -> None:
+        def bad(name: str, expected: str) -> InputError:
+            return InputError("ScheduleOptions", name, expected, describe(getattr(self, name)))
+
+        if self.method not in METHODS:
+            raise bad("method", " or ".join(METHODS))
+        for name in ("max_phases", "laps") + (("phases",) if self.phases is not None else ()):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
+                raise bad(name, "an integer >= 1")
+        t = self.target_tau
+        if isinstance(t, bool) or not isinstance(t, (int, float)) or not 0.0 < t <= 1.0:
+            raise bad("target_tau", "a number in (0, 1]")
+        if not (isinstance(self.speed, (int, float)) and math.isfinite(self.speed)
+                and self.speed > 0):
+            raise bad("speed", "a speed > 0 m/s")
+        if self.margin is not None and not (math.isfinite(self.margin) and self.margin >= 0):
+            raise bad("margin", "a distance >= 0 m")
+
+
+@dataclass(frozen=True)
+class Transit:
+    """One robot's drive from the end of one phase to the start of the next.
+
+    ``waypoints`` (k, 2) run from the robot's waypoint 0 of ``from_phase`` (where its last
+    lap ends) to its waypoint 0 of ``to_phase``.
+    """
+
+    robot: str
+    from_phase: int
+    to_phase: int
+    waypoints: np.ndarray
+
+    @property
+    def length(self) -> float:
+        """Length of the transit, metres."""
+        return float(np.sum(np.hypot(*np.diff(self.waypoints, axis=0).T)))
+
+
+@dataclass(frozen=True)
+class Schedule:
+    """A designed schedule.
+
+    Attributes
+    ----------
+    phases
+        One plan per phase, in driving order (phase k is ``phases[k]``); every plan is on
+        the whole map, with its metrics on the whole map.
+    transits
+        Per consecutive pair of phases, one transit per robot, in robot order.
+    method, laps, speed, target_tau
+        As in :class:`ScheduleOptions`.
+    tau
+        τ_schedule of the phases.
+    reached
+        Whether ``tau >= target_tau``.
+    notes
+        Remarks for people (a target not reached, transits drawn straight, ...).
+    """
+
+    phases: tuple[Plan, ...]
+    transits: tuple[Transit, ...]
+    method: str
+    tau: float
+    target_tau: float
+    laps: int
+    speed: float
+    reached: bool
+    notes: tuple[str, ...] = ()
+    search: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def world(self) -> Map:
+        return self.phases[0].world
+
+    @property
+    def duration_s(self) -> float:
+        """Mission time at ``speed``: each phase lasts its longest robot's laps, each move
+        its longest transit (the swarm starts a phase together; turns are not counted)."""
+        patrol = sum(max(r.patrol.n * r.patrol.edge_length for r in p.robots)
+                     for p in self.phases)
+        moves: dict[tuple[int, int], float] = {}
+        for t in self.transits:
+            key = (t.from_phase, t.to_phase)
+            moves[key] = max(moves.get(key, 0.0), t.length)
+        return float((self.laps * patrol + sum(moves.values())) / self.speed)
+
+
+# --------------------------------------------------------------------------- coverage
+
+
+def _covered(plans: Sequence[Plan]) -> shapely.Geometry:
+    """∪ T_phase ∩ M of some phases."""
+    if not plans:
+        return Polygon()
+    free = plans[0].world.free
+    joints = [coverage([r.patrol for r in p.robots], p.sensing).joint for p in plans]
+    return shapely.intersection(shapely.union_all(joints), free)
+
+
+def schedule_tau(plans: Sequence[Plan]) -> float:
+    """τ_schedule = area(∪ T_phase ∩ M) / area(M) of some phases (0 for none)."""
+    if not plans:
+        return 0.0
+    return float(_covered(plans).area / plans[0].world.area)
+
+
+# --------------------------------------------------------------------------- one phase
+
+
+def _largest(geom: shapely.Geometry) -> Polygon:
+    parts = [g for g in getattr(polygonal(geom), "geoms", [geom]) if isinstance(g, Polygon)]
+    return max(parts, key=lambda g: g.area) if parts else Polygon()
+
+
+def region_map(world: Map, region: shapely.Geometry) -> Map:
+    """The map of a phase's design: the largest part of ``region`` ∩ M as its free space."""
+    free = _largest(shapely.intersection(region, world.free))
+    free = shapely.orient_polygons(free)
+    return Map(boundary=shapely.box(*free.bounds), obstacles=(), free=free,
+               geo_origin=world.geo_origin, source=f"{world.source} (phase region)",
+               resolution=world.resolution)
+
+
+@dataclass(frozen=True)
+class _PhaseJob:
+    """Everything one phase's design needs; picklable, for the process pool or Dask."""
+
+    world: Map
+    region: Map
+    shapes: tuple[str, ...]
+    sensing: Sensing
+    weights: tuple[float, float, float, float]
+    clearance: float
+    options: DesignOptions
+
+
+def _fits(job: _PhaseJob) -> bool:
+    return all(fits_map(s, job.region, job.sensing, job.clearance)[0] for s in job.shapes)
+
+
+def _design_phase(job: _PhaseJob) -> Plan:
+    """The placement designed on the phase region, scored on the whole map."""
+    result = design(job.region, job.shapes, job.sensing, job.weights, clearance=job.clearance,
+                    options=job.options)
+    patrols = [r.patrol for r in result.plan.robots]
+    m = metrics(patrols, job.world, job.sensing, job.weights, clearance=job.clearance)
+    return Plan.from_patrols(job.world, job.sensing, job.weights, m, patrols,
+                             seed=job.options.seed, search=result.plan.search)
+
+
+def _worker_design(job: _PhaseJob) -> Plan:
+    ignore_interrupts()
+    return _design_phase(job)
+
+
+Runner = Callable[[Sequence[_PhaseJob]], list[Plan]]
+
+
+def _connect(address: str) -> Any:
+    """A ``distributed.Client`` on ``address``, or an InputError naming the address."""
+    from distributed import Client  # noqa: PLC0415 - only for cluster runs
+
+    try:
+        return Client(address, timeout=10, set_as_default=False)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise InputError("connect_scheduler", "address",
+                         "a Dask scheduler answering within 10 s", f"{address!r} ({exc})"
+                         ) from None
+
+
+def _runner(workers: int, scheduler: Any = None) -> Runner:
+    """Runs independent phase designs: in this process, a spawned pool, or on Dask."""
+    def run(jobs: Sequence[_PhaseJob]) -> list[Plan]:
+        if scheduler is not None:
+            from distributed import Client  # noqa: PLC0415 - only for cluster runs
+
+            client = scheduler if isinstance(scheduler, Client) else _connect(scheduler)
+            futures = client.map(_design_phase, list(jobs), pure=False)
+            return list(client.gather(futures))
+        if workers <= 1 or len(jobs) <= 1:
+            return [_design_phase(j) for j in jobs]
+        ctx = multiprocessing.get_context("spawn")
+        with cf.ProcessPoolExecutor(min(workers, len(jobs)), mp_context=ctx) as pool:
+            return list(pool.map(_worker_design, jobs))
+    return run
+
+
+def _job(world: Map, region: shapely.Geometry, shapes: Sequence[str], sensing: Sensing,
+         weights: Sequence[float], clearance: float, options: DesignOptions) -> _PhaseJob | None:
+    """The phase's design job, or None when the region is too small or the swarm does
+    not fit it."""
+    sub = region_map(world, region)
+    if sub.free.is_empty or sub.area < _MIN_REGION:
+        return None
+    w = tuple(float(v) for v in weights)
+    job = _PhaseJob(world, sub, tuple(shapes), sensing, (w[0], w[1], w[2], w[3]),
+                    float(clearance), options)
+    return job if _fits(job) else None
+
+
+# --------------------------------------------------------------------------- methods
+
+
+def _voronoi(world: Map, n: int, make: Callable[[shapely.Geometry, int], _PhaseJob | None],
+             margin: float, run: Runner) -> list[Plan]:
+    """One placement per centroidal Voronoi cell (cells grown by ``margin``), in parallel."""
+    cells = voronoi_cells(world, n, seed=0).cells
+    jobs = []
+    for k, cell in enumerate(cells):
+        job = make(shapely.buffer(cell, margin), k) if n > 1 else make(world.free, k)
+        # A cell the swarm does not fit: plan on the whole map around it instead.
+        job = job or make(shapely.buffer(cell, 4 * margin + 1.0), k) or make(world.free, k)
+        if job is not None:
+            jobs.append(job)
+    return run(jobs)
+
+
+def _residual(world: Map, n: int, make: Callable[[shapely.Geometry, int], _PhaseJob | None],
+              margin: float, run: Runner, done: list[Plan], target: float | None) -> list[Plan]:
+    """Phases one after another, each on M minus the core of what earlier ones cover.
+
+    Extends ``done`` (the phases of an earlier, shorter run) up to ``n`` phases, or until
+    τ_schedule reaches ``target``.
+    """
+    plans = list(done)
+    while len(plans) < n and (target is None or schedule_tau(plans) < target):
+        covered = _covered(plans)
+        core = shapely.buffer(covered, -margin) if plans else Polygon()
+        core = shapely.simplify(core, 0.05)
+        region = shapely.difference(world.free, core)
+        job = make(region, len(plans))
+        if job is None:
+            break
+        plans += run([job])
+    return plans
+
+
+# --------------------------------------------------------------------------- order, transits
+
+
+def _centre(plan: Plan) -> np.ndarray:
+    return np.mean([r.patrol.centroid for r in plan.robots], axis=0)
+
+
+def order_phases(plans: Sequence[Plan]) -> list[int]:
+    """The order of ``plans`` whose path through the swarms' centres is shortest.
+
+    Exhaustive over the orders for up to 8 phases (8! paths), greedy nearest neighbour
+    from every start beyond.  Ties go to the order first in lexicographic order, so the
+    result is deterministic.
+
+    Examples
+    --------
+    >>> order_phases([])
+    []
+    """
+    n = len(plans)
+    if n <= 2:
+        return list(range(n))
+    c = np.array([_centre(p) for p in plans])
+    d = np.hypot(*(c[:, None, :] - c[None, :, :]).transpose(2, 0, 1))
+    if n <= 8:
+        best = min(itertools.permutations(range(n)),
+                   key=lambda o: (round(sum(d[a, b] for a, b in zip(o, o[1:])), 9), o))
+        return list(best)
+    tours = []
+    for start in range(n):
+        order, left = [start], set(range(n)) - {start}
+        while left:
+            nxt = min(left, key=lambda j: (d[order[-1], j], j))
+            order.append(nxt)
+            left.remove(nxt)
+        tours.append((round(sum(d[a, b] for a, b in zip(order, order[1:])), 9), order))
+    return min(tours)[1]
+
+
+def _transit_path(world: Map, start: np.ndarray, goal: np.ndarray, clearance: float
+                  ) -> tuple[np.ndarray, bool]:
+    """The lead's shortest collision-free path (planner.transit), and whether it was used.
+
+    Until planner.transit is in the tree, the straight segment stands in (and the
+    schedule says so in a note).
+    """
+    try:
+        from .transit import transit_path  # noqa: PLC0415 - optional until merged
+    except ImportError:
+        return np.array([start, goal], dtype=float), False
+    return np.asarray(transit_path(world, (float(start[0]), float(start[1])),
+                                   (float(goal[0]), float(goal[1])), clearance=clearance),
+                      dtype=float), True
+
+
+def transits_between(plans: Sequence[Plan], clearance: float) -> tuple[list[Transit], bool]:
+    """Each robot's transit from each phase to the next, and whether all are true paths.
+
+    A robot's transit runs from its waypoint 0 in phase k (where its last lap ends) to its
+    waypoint 0 in phase k + 1, on the whole map with the clearance.
+    """
+    out: list[Transit] = []
+    exact = True
+    for k in range(len(plans) - 1):
+        for a, b in zip(plans[k].robots, plans[k + 1].robots):
+            path, ok = _transit_path(plans[k].world, a.waypoints[0], b.waypoints[0], clearance)
+            exact = exact and ok
+            out.append(Transit(a.id, k, k + 1, path))
+    return out, exact
+
+
+# --------------------------------------------------------------------------- facade
+
+
+def _candidates(schedule: ScheduleOptions, first_tau: float) -> list[int]:
+    """Phase counts to try: the one asked for, or for auto from the fewest that could reach
+    the target (no placement triangulates more than the best single one, τ₁ of M) up to
+    ``max_phases``."""
+    if schedule.phases is not None:
+        return [int(schedule.phases)]
+    low = max(1, math.ceil(schedule.target_tau / first_tau - 1e-9)) if first_tau > 0 else 1
+    return list(range(min(low, schedule.max_phases), schedule.max_phases + 1))
+
+
+def plan_schedule(world: Map, shapes: Sequence[str], sensing: Sensing,
+                  weights: Sequence[float], *, clearance: float = 0.5,
+                  options: DesignOptions = DesignOptions(),
+                  schedule: ScheduleOptions = ScheduleOptions(),
+                  scheduler: Any = None) -> Schedule:
+    """Design a schedule of phases that covers ``world`` in turn.
+
+    Parameters
+    ----------
+    world
+        The map M.
+    shapes, sensing, weights, clearance
+        As for :func:`planner.design`; every phase uses the same swarm.
+    options
+        The design knobs of every phase.  Phase k uses seed ``options.seed + k``;
+        ``options.workers`` processes plan the voronoi cells side by side (each cell's
+        search then runs in one process), or score each generation of a residual phase.
+    schedule
+        Phases, method, target, laps and speed.
+    scheduler
+        A Dask scheduler address or ``distributed.Client`` for the voronoi cells.
+
+    Returns
+    -------
+    Schedule
+        The phases in driving order, the transits, τ_schedule and whether the target was
+        reached (with auto; a fixed ``phases`` sets ``reached`` against ``target_tau`` too).
+
+    Raises
+    ------
+    InputError
+        Naming ``check_fits`` and ``shapes`` when the swarm fits nowhere in the map, or
+        ``transit_path``'s error when a robot cannot drive from one phase to the next.
+
+    Examples
+    --------
+    >>> from geometry import Sensing, map_from_polygons
+    >>> world = map_from_polygons([[0, 0], [40, 0], [40, 12], [0, 12]])
+    >>> s = plan_schedule(world, ["sq"], Sensing.default("omni"), (2.0, 1.0, 1.0, 0.25),
+    ...                   options=DesignOptions(maxiter=3, popsize=8, refine="none"),
+    ...                   schedule=ScheduleOptions(phases=2, method="voronoi"))
+    >>> len(s.phases), len(s.transits), 0.0 < s.tau <= 1.0
+    (2, 1, True)
+    """
+    margin = schedule.margin if schedule.margin is not None else 0.5 * sensing.range_m
+    inner = replace(options, workers=1) if schedule.method == "voronoi" else options
+
+    def make(region: shapely.Geometry, k: int) -> _PhaseJob | None:
+        return _job(world, region, shapes, sensing, weights, clearance,
+                    replace(inner, seed=options.seed + k))
+
+    run = _runner(options.workers if schedule.method == "voronoi" else 1, scheduler)
+    first = make(world.free, 0)
+    if first is None:
+        from .design import check_fits  # noqa: PLC0415 - only to word the error
+
+        check_fits(shapes, world, sensing, clearance, map_name=world.source or "the map")
+        raise InputError("check_fits", "shapes", "a swarm that fits the map", "none fits")
+    tried: list[dict[str, Any]] = []
+    if schedule.method == "residual":
+        target = schedule.target_tau if schedule.phases is None else None
+        best = _residual(world, schedule.phases or schedule.max_phases, make, margin, run,
+                         run([first]), target)
+        tried.append({"phases": len(best), "tau": round(schedule_tau(best), 9)})
+        return _finish(best, schedule, clearance, tried)
+    if schedule.phases is not None and schedule.phases > 1:
+        best = _voronoi(world, schedule.phases, make, margin, run)
+        tried.append({"phases": len(best), "tau": round(schedule_tau(best), 9)})
+        return _finish(best, schedule, clearance, tried)
+    best = run([first])
+    tried.append({"phases": 1, "tau": round(schedule_tau(best), 9)})
+    if schedule.phases is None and schedule_tau(best) < schedule.target_tau:
+        for n in _candidates(schedule, schedule_tau(best)):
+            if n == 1:
+                continue
+            plans = _voronoi(world, n, make, margin, run)
+            tau = schedule_tau(plans)
+            tried.append({"phases": len(plans), "tau": round(tau, 9)})
+            if tau > schedule_tau(best) or tau >= schedule.target_tau:
+                best = plans
+            if tau >= schedule.target_tau:
+                break
+    return _finish(best, schedule, clearance, tried)
+
+
+def _finish(plans: list[Plan], schedule: ScheduleOptions, clearance: float,
+            tried: list[dict[str, Any]]) -> Schedule:
+    order = order_phases(plans)
+    plans = [plans[k] for k in order]
+    transits, exact = transits_between(plans, clearance)
+    tau = schedule_tau(plans)
+    reached = tau >= schedule.target_tau
+    notes = []
+    if not reached and schedule.phases is None:
+        notes.append(f"tau_schedule {tau:.3f} is below the target {schedule.target_tau:g} "
+                     f"with {len(plans)} phases (at most {schedule.max_phases} tried); the best "
+                     f"schedule found is written")
+    if not exact:
+        notes.append("planner.transit is not available: transits are straight segments, "
+                     "not checked against walls")
+    search = {"method": schedule.method, "tried": tried,
+              "phases": [p.search for p in plans]}
+    return Schedule(tuple(plans), tuple(transits), schedule.method, tau, schedule.target_tau,
+                    schedule.laps, schedule.speed, reached, tuple(notes), search)
+
+
+def dump_schedule(schedule: Schedule) -> str:
+    """``plan.yaml`` version 2 text of a schedule (``docs/contracts.md``)."""
+    record = {"method": schedule.method, "phases": len(schedule.phases),
+              "tau": float(schedule.tau), "target_tau": float(schedule.target_tau),
+              "laps": int(schedule.laps), "speed_m_s": float(schedule.speed),
+              "duration_s": round(schedule.duration_s, 3)}
+    return dump_schedule_plan(schedule.phases, schedule.transits, record, schedule.search)

@@ -1,0 +1,144 @@
+"""Schedules of phases: the partition, plan_schedule, plan.yaml version 2 and its readers."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import shapely
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from geometry import InputError, Sensing, map_from_polygons
+from geometry.planfile import load_plan
+from planner.design import DEFAULT_WEIGHTS, DesignOptions
+from planner.partition import voronoi_cells
+from planner.schedule import (
+    ScheduleOptions,
+    dump_schedule,
+    order_phases,
+    plan_schedule,
+    schedule_tau,
+)
+
+TINY = DesignOptions(seed=3, maxiter=3, popsize=8, refine="none")
+OMNI = Sensing.default("omni")
+
+
+@pytest.fixture(scope="module")
+def hall():
+    """A 40 m x 12 m hall with one pillar: too long for one placement of two robots."""
+    return map_from_polygons([[0, 0], [40, 0], [40, 12], [0, 12]],
+                             [[[19, 5], [21, 5], [21, 7], [19, 7]]], source="hall")
+
+
+@pytest.fixture(scope="module", params=["voronoi", "residual"])
+def two_phases(request, hall):
+    return plan_schedule(hall, ["tri", "sq"], OMNI, DEFAULT_WEIGHTS, options=TINY,
+                         schedule=ScheduleOptions(phases=2, method=request.param, laps=2))
+
+
+@settings(max_examples=8, deadline=None)
+@given(n=st.integers(1, 6), seed=st.integers(0, 50))
+def test_voronoi_cells_partition_the_free_space(hall, n, seed):
+    part = voronoi_cells(hall, n, seed=seed, samples=800)
+    assert len(part.cells) == n
+    total = sum(c.area for c in part.cells)
+    assert total == pytest.approx(hall.area, rel=1e-9)
+    union = shapely.union_all(list(part.cells))
+    assert union.symmetric_difference(hall.free).area < 1e-6 * hall.area
+    for cell in part.cells:
+        assert hall.free.buffer(1e-9).covers(cell)
+
+
+def test_voronoi_cells_are_deterministic(hall):
+    a, b = voronoi_cells(hall, 4, seed=2), voronoi_cells(hall, 4, seed=2)
+    assert np.allclose(a.centres, b.centres, atol=0.0)
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    ({"phases": 0}, "phases"), ({"phases": 1.5}, "phases"), ({"target_tau": 0.0}, "target_tau"),
+    ({"target_tau": 1.5}, "target_tau"), ({"max_phases": 0}, "max_phases"),
+    ({"laps": 0}, "laps"), ({"speed": 0.0}, "speed"), ({"method": "grid"}, "method"),
+])
+def test_schedule_options_refuse_bad_values(kwargs, field):
+    with pytest.raises(InputError) as info:
+        ScheduleOptions(**kwargs)
+    assert info.value.source == "ScheduleOptions" and info.value.field == field
+
+
+def test_two_phases_and_their_transits(two_phases):
+    s = two_phases
+    assert len(s.phases) == 2 and len(s.transits) == 2
+    for plan in s.phases:
+        assert [r.id for r in plan.robots] == ["robot0", "robot1"]
+        assert [r.patrol.shape for r in plan.robots] == ["tri", "sq"]
+        assert plan.world.area == pytest.approx(s.world.area, abs=1e-9)
+    for t in s.transits:
+        k = int(t.robot[-1])
+        assert np.allclose(t.waypoints[0], s.phases[t.from_phase].robots[k].waypoints[0],
+                           atol=1e-12)
+        assert np.allclose(t.waypoints[-1], s.phases[t.to_phase].robots[k].waypoints[0],
+                           atol=1e-12)
+    taus = [p.metrics.tau for p in s.phases]
+    assert max(taus) - 1e-9 <= s.tau <= min(1.0, sum(taus)) + 1e-9
+    assert s.tau == pytest.approx(schedule_tau(s.phases), abs=1e-12)
+    assert s.duration_s > 0
+
+
+def test_same_seed_gives_a_byte_identical_plan_yaml(hall, two_phases):
+    again = plan_schedule(hall, ["tri", "sq"], OMNI, DEFAULT_WEIGHTS, options=TINY,
+                          schedule=ScheduleOptions(phases=2, method=two_phases.method, laps=2))
+    assert dump_schedule(again) == dump_schedule(two_phases)
+
+
+def test_version_2_reads_back_with_every_phase_and_transit(two_phases, tmp_path):
+    path = tmp_path / "plan.yaml"
+    path.write_text(dump_schedule(two_phases))
+    read = load_plan(path)
+    assert read.version == 2 and len(read.phases) == 2 and len(read.transits) == 2
+    for phase, plan in zip(read.phases, two_phases.phases):
+        for patrol, robot in zip(phase.patrols, plan.robots):
+            assert np.allclose(patrol.waypoints, robot.waypoints, atol=1e-5)
+    # The top-level robots are those of phase 0, for readers that know one placement.
+    assert read.patrols == read.phases[0].patrols
+    for t, back in zip(two_phases.transits, read.transits):
+        assert (t.robot, t.from_phase, t.to_phase) == (back.robot, back.from_phase, back.to_phase)
+        assert np.allclose(t.waypoints, back.waypoints, atol=1e-5)
+
+
+def test_version_2_reader_names_a_bad_phase(two_phases, tmp_path):
+    import yaml
+
+    data = yaml.safe_load(dump_schedule(two_phases))
+    data["phases"][1]["robots"][0]["id"] = "robot9"
+    path = tmp_path / "plan.yaml"
+    path.write_text(yaml.safe_dump(data))
+    with pytest.raises(InputError) as info:
+        load_plan(path)
+    assert info.value.field == "phases[1].robots"
+
+
+def test_auto_stops_at_the_target(hall):
+    s = plan_schedule(hall, ["sq"], OMNI, DEFAULT_WEIGHTS, options=TINY,
+                      schedule=ScheduleOptions(method="residual", target_tau=0.01, max_phases=3))
+    assert len(s.phases) == 1 and s.reached and s.tau >= 0.01 and s.notes == ()
+
+
+def test_auto_short_of_the_target_keeps_the_best_with_a_note(hall):
+    s = plan_schedule(hall, ["sq"], OMNI, DEFAULT_WEIGHTS, options=TINY,
+                      schedule=ScheduleOptions(method="voronoi", target_tau=1.0, max_phases=2))
+    assert not s.reached and s.tau < 1.0
+    assert "below the target" in s.notes[0]
+
+
+def test_order_phases_takes_the_shortest_path(two_phases):
+    p0, p1 = two_phases.phases
+    assert order_phases([p0, p1, p0]) in ([0, 2, 1], [1, 0, 2], [2, 0, 1], [1, 2, 0])
+
+
+def test_a_swarm_that_fits_nowhere_is_refused():
+    tiny = map_from_polygons([[0, 0], [1.2, 0], [1.2, 1.2], [0, 1.2]], source="tiny")
+    with pytest.raises(InputError) as info:
+        plan_schedule(tiny, ["hex"], OMNI, DEFAULT_WEIGHTS, options=TINY,
+                      schedule=ScheduleOptions(phases=2))
+    assert info.value.field == "shapes"
