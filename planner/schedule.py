@@ -248,11 +248,6 @@ def _design_phase(job: _PhaseJob) -> Plan:
                              seed=job.options.seed, search=result.plan.search)
 
 
-def _worker_design(job: _PhaseJob) -> Plan:
-    ignore_interrupts()
-    return _design_phase(job)
-
-
 Runner = Callable[[Sequence[_PhaseJob]], list[Plan]]
 
 
@@ -277,12 +272,37 @@ def _runner(workers: int, scheduler: Any = None) -> Runner:
             client = scheduler if isinstance(scheduler, Client) else _connect(scheduler)
             futures = client.map(_design_phase, list(jobs), pure=False)
             return list(client.gather(futures))
+        if workers > 1 and len(jobs) == 1:
+            # One cell: its search scores each generation over the workers instead (the
+            # plan does not depend on the workers).
+            jobs = [replace(jobs[0], options=replace(jobs[0].options, workers=workers))]
         if workers <= 1 or len(jobs) <= 1:
             return [_design_phase(j) for j in jobs]
         ctx = multiprocessing.get_context("spawn")
-        with cf.ProcessPoolExecutor(min(workers, len(jobs)), mp_context=ctx) as pool:
-            return list(pool.map(_worker_design, jobs))
+        pool = cf.ProcessPoolExecutor(min(workers, len(jobs)), mp_context=ctx,
+                                      initializer=ignore_interrupts)
+        try:
+            return list(pool.map(_design_phase, jobs))
+        except BaseException:
+            # Ctrl-C or a failed cell: stop the other cells now instead of waiting for them.
+            _stop_workers(pool)
+            raise
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
     return run
+
+
+def _stop_workers(pool: cf.ProcessPoolExecutor) -> None:
+    """Terminate a pool's processes (``terminate_workers`` from Python 3.14 on)."""
+    terminate = getattr(pool, "terminate_workers", None)
+    if terminate is not None:
+        terminate()
+        return
+    for process in list((getattr(pool, "_processes", None) or {}).values()):
+        if process.is_alive():
+            process.terminate()
+    for process in list((getattr(pool, "_processes", None) or {}).values()):
+        process.join(timeout=5.0)
 
 
 def _job(world: Map, region: shapely.Geometry, shapes: Sequence[str], sensing: Sensing,
@@ -433,7 +453,8 @@ def plan_schedule(world: Map, shapes: Sequence[str], sensing: Sensing,
     shapes, sensing, weights, clearance
         As for :func:`planner.design`; every phase uses the same swarm.
     options
-        The design knobs of every phase.  Phase k uses seed ``options.seed + k``;
+        The design knobs of every phase.  Phase k uses seed ``options.seed + k``, and the
+        start population is ``"feasible"`` unless ``options.init`` says otherwise;
         ``options.workers`` processes plan the voronoi cells side by side (each cell's
         search then runs in one process), or score each generation of a residual phase.
     schedule
@@ -465,6 +486,10 @@ def plan_schedule(world: Map, shapes: Sequence[str], sensing: Sensing,
     """
     margin = schedule.margin if schedule.margin is not None else 0.5 * sensing.range_m
     inner = replace(options, workers=1) if schedule.method == "voronoi" else options
+    if options.init is None:
+        # A phase region is cluttered (walls, cells' borders, covered cores): a start of
+        # routes inside it finds feasible placements that a Latin hypercube mostly misses.
+        inner = replace(inner, init="feasible")
 
     def make(region: shapely.Geometry, k: int) -> _PhaseJob | None:
         return _job(world, region, shapes, sensing, weights, clearance,

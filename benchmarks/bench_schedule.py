@@ -1,0 +1,128 @@
+"""Schedules of phases: τ_schedule against the number of phases, and planning time, for the
+voronoi and residual methods; and the evaluator's per-candidate cost against the swarm size.
+
+Run from the repository root, e.g.::
+
+    python benchmarks/bench_schedule.py schedule --map examples/maps/rooms_site.yaml \\
+        --phases 1,2,4,6,8 --maxiter 150 --workers 2
+    python benchmarks/bench_schedule.py robots --map examples/maps/paper.yaml
+
+``schedule`` prints one markdown row per (method, phases): τ_schedule, the phases' mean τ,
+whether every route is feasible (η = 0) and the wall time.  The residual method is
+incremental, so one run of the largest count gives every smaller count as its prefix (the
+time of a prefix is when its last phase was done).  ``robots`` times
+:class:`objectives.FastEvaluator` on random candidates for 4, 8 and 16 robots (shapes
+tri, tri, sq, hex repeated).  Results are in ``benchmarks/RESULTS.md`` ("Issue 13: schedules").
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import numpy as np
+
+from geometry import Sensing, load_map
+from objectives import FastEvaluator, PatrolObjective
+from planner import schedule as schedule_module
+from planner.design import DEFAULT_WEIGHTS, DesignOptions
+from planner.schedule import ScheduleOptions, plan_schedule, schedule_tau
+
+SHAPES = ("tri", "tri", "sq", "hex")
+
+
+def _row(name: str, method: str, n: int, plans: list, seconds: float) -> str:
+    tau = schedule_tau(plans)
+    mean = float(np.mean([p.metrics.tau for p in plans]))
+    feasible = all(p.metrics.eta == 0 for p in plans)
+    return (f"| {name} | {method} | {n} | {tau:.3f} | {mean:.3f} | "
+            f"{'yes' if feasible else 'no'} | {seconds:.0f} |")
+
+
+def bench_schedule(args: argparse.Namespace) -> None:
+    world = load_map(args.map)
+    name = args.name or args.map.rsplit("/", 1)[-1]
+    counts = [int(c) for c in args.phases.split(",")]
+    options = DesignOptions(seed=args.seed, maxiter=args.maxiter, popsize=args.popsize,
+                            workers=args.workers, refine="none")
+    print(f"{name}: free area {world.area:.0f} m2, shapes {','.join(SHAPES)}, "
+          f"maxiter {args.maxiter}, popsize {args.popsize}, workers {args.workers}")
+    print("| map | method | phases | tau_schedule | mean phase tau | eta = 0 | seconds |")
+    print("|---|---|---|---|---|---|---|")
+    for method in args.methods.split(","):
+        if method == "residual":
+            stamps: list[float] = []
+            design_phase = schedule_module._design_phase
+
+            def timed(job: object) -> object:
+                out = design_phase(job)
+                stamps.append(time.perf_counter())
+                return out
+
+            # Residual phases are designed in this process, one after another: the time
+            # of the first n phases is when the n-th design returned.
+            schedule_module._design_phase = timed
+            t0 = time.perf_counter()
+            try:
+                s = plan_schedule(world, SHAPES, Sensing.default("omni"), DEFAULT_WEIGHTS,
+                                  options=options,
+                                  schedule=ScheduleOptions(phases=max(counts), method=method))
+            finally:
+                schedule_module._design_phase = design_phase
+            # Prefixes in planning order (the schedule is reordered for transits).
+            planned = sorted(s.phases, key=lambda p: p.seed)
+            for n in counts:
+                if n <= len(planned):
+                    print(_row(name, method, n, planned[:n], stamps[n - 1] - t0), flush=True)
+            continue
+        for n in counts:
+            t0 = time.perf_counter()
+            s = plan_schedule(world, SHAPES, Sensing.default("omni"), DEFAULT_WEIGHTS,
+                              options=options, schedule=ScheduleOptions(phases=n, method=method))
+            print(_row(name, method, n, list(s.phases), time.perf_counter() - t0), flush=True)
+
+
+def bench_robots(args: argparse.Namespace) -> None:
+    world = load_map(args.map)
+    sensing = Sensing.default("omni")
+    print("| robots | ms per candidate | ms per candidate per robot |")
+    print("|---|---|---|")
+    for n in (4, 8, 16):
+        shapes = tuple(SHAPES[k % 4] for k in range(n))
+        objective = PatrolObjective(world, shapes, sensing, DEFAULT_WEIGHTS, 0.5)
+        fast = FastEvaluator(objective)
+        lo, hi = np.array(objective.bounds).T
+        rng = np.random.default_rng(0)
+        x = lo[:, None] + (hi - lo)[:, None] * rng.random((len(lo), args.candidates))
+        fast(x[:, :16])  # warm up
+        best = np.inf
+        for _ in range(args.repeat):
+            t0 = time.perf_counter()
+            for k in range(0, x.shape[1], 16):
+                fast(x[:, k:k + 16])
+            best = min(best, (time.perf_counter() - t0) / x.shape[1] * 1e3)
+        print(f"| {n} | {best:.3f} | {best / n:.3f} |", flush=True)
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    sub = p.add_subparsers(dest="what", required=True)
+    s = sub.add_parser("schedule")
+    s.add_argument("--map", required=True)
+    s.add_argument("--name", default=None)
+    s.add_argument("--methods", default="voronoi,residual")
+    s.add_argument("--phases", default="1,2,4,6,8")
+    s.add_argument("--maxiter", type=int, default=150)
+    s.add_argument("--popsize", type=int, default=64)
+    s.add_argument("--workers", type=int, default=2)
+    s.add_argument("--seed", type=int, default=0)
+    r = sub.add_parser("robots")
+    r.add_argument("--map", required=True)
+    r.add_argument("--candidates", type=int, default=256)
+    r.add_argument("--repeat", type=int, default=3)
+    a = p.parse_args()
+    (bench_schedule if a.what == "schedule" else bench_robots)(a)
+
+
+if __name__ == "__main__":
+    main()
