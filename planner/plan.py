@@ -3,9 +3,10 @@
 ``plan.yaml`` holds ``version``; ``generator``; ``map`` (boundary and obstacles used, in
 the map frame); ``sensing``; ``objective`` (weights and metric values); ``robots`` (id,
 shape, centroid, rotation_deg, edge_length_m, antenna_offsets_deg, waypoints in
-traversal order, the closing edge implied); plus ``seed`` and the search record.
-Version 2, a schedule of phases, holds ``schedule``, ``phases`` (each ``{index,
-objective, robots}``) and ``transits`` instead of ``objective`` and ``robots``.
+traversal order, the closing edge implied); plus ``seed``, the search record and the
+route rules kept (``constraints``; absent for the paper's rule).  Version 2, a schedule
+of phases, holds ``schedule``, ``phases`` (each ``{index, objective, robots}``) and
+``transits`` instead of ``objective`` and ``robots``.
 ``docs/outputs.md`` gives the units and frame of every field, ``docs/contracts.md`` the
 file contract.
 """
@@ -85,6 +86,9 @@ class Plan:
         What the search did: method, budgets, objective before and after refinement,
         solver status.  Only deterministic fields (no timings), so equal inputs give
         an equal file.
+    constraints
+        The route rules the plan keeps: ``{clearance_m, separation_m, clearance_rule}``;
+        None (no ``constraints`` block in the file) for the paper's rule.
     """
 
     world: Map
@@ -94,15 +98,18 @@ class Plan:
     robots: tuple[RobotPlan, ...]
     seed: int | None = None
     search: dict[str, Any] = field(default_factory=dict)
+    constraints: dict[str, Any] | None = None
 
     @classmethod
     def from_patrols(cls, world: Map, sensing: Sensing, weights: tuple[float, ...],
                      metrics: Metrics, patrols: list[Patrol], *, seed: int | None = None,
-                     search: dict[str, Any] | None = None) -> Plan:
+                     search: dict[str, Any] | None = None,
+                     constraints: dict[str, Any] | None = None) -> Plan:
         """A plan of ``patrols``, robots named ``robot0``, ``robot1``, ... in order."""
         robots = tuple(RobotPlan(f"robot{k}", p, antenna_offsets(p.shape, sensing.antenna))
                        for k, p in enumerate(patrols))
-        return cls(world, sensing, tuple(weights), metrics, robots, seed, dict(search or {}))
+        return cls(world, sensing, tuple(weights), metrics, robots, seed, dict(search or {}),
+                   None if constraints is None else dict(constraints))
 
 
 def rotation_deg(patrol: Patrol) -> float:
@@ -118,6 +125,18 @@ def _f(v: float, nd: int = 6) -> float:
     """Round for the file: stable text across platforms, far below any distance that matters."""
     out = round(float(v), nd)
     return 0.0 if out == 0 else out
+
+
+def _rounded_map(world: dict[str, Any]) -> dict[str, Any]:
+    """The ``map`` block with coordinates to 1 µm, as the waypoints.
+
+    A raster map is planned on coordinates already rounded so (geometry.maps.condition),
+    so this changes nothing it planned on; a native map moves by at most 0.71 µm.
+    """
+    out = dict(world)
+    out["boundary"] = [[_f(x), _f(y)] for x, y in world["boundary"]]
+    out["obstacles"] = [[[_f(x), _f(y)] for x, y in ring] for ring in world["obstacles"]]
+    return out
 
 
 def _robots(plan: Plan) -> list[dict[str, Any]]:
@@ -154,16 +173,19 @@ def _generator() -> dict[str, str]:
 
 def plan_to_dict(plan: Plan) -> dict[str, Any]:
     """The plan as the plain data written to ``plan.yaml``."""
-    return {
+    out: dict[str, Any] = {
         "version": PLAN_VERSION,
         "generator": _generator(),
-        "map": plan.world.to_dict(),
+        "map": _rounded_map(plan.world.to_dict()),
         "sensing": _sensing(plan.sensing),
         "objective": _objective(plan),
         "robots": _robots(plan),
         "seed": plan.seed,
         "search": plan.search,
     }
+    if plan.constraints is not None:
+        out["constraints"] = plan.constraints
+    return out
 
 
 def schedule_plan_to_dict(phases: Sequence[Plan], transits: Sequence[Any],
@@ -182,10 +204,10 @@ def schedule_plan_to_dict(phases: Sequence[Plan], transits: Sequence[Any],
         How the phases were found (deterministic fields only).
     """
     first = phases[0]
-    return {
+    out: dict[str, Any] = {
         "version": SCHEDULE_PLAN_VERSION,
         "generator": _generator(),
-        "map": first.world.to_dict(),
+        "map": _rounded_map(first.world.to_dict()),
         "sensing": _sensing(first.sensing),
         "schedule": {k: (_f(v, 9) if isinstance(v, float) else v) for k, v in schedule.items()},
         "phases": [{"index": k, "objective": _objective(p), "robots": _robots(p)}
@@ -197,6 +219,9 @@ def schedule_plan_to_dict(phases: Sequence[Plan], transits: Sequence[Any],
         "seed": first.seed,
         "search": search,
     }
+    if first.constraints is not None:
+        out["constraints"] = first.constraints
+    return out
 
 
 def _dump(data: dict[str, Any]) -> str:

@@ -44,9 +44,10 @@ from geometry.maps.model import polygonal
 from geometry.observations import coverage
 from objectives import metrics
 
-from .design import DesignOptions, design, fits_map
+from .design import DesignOptions, design, fits_map, separation_for
 from .partition import voronoi_cells
 from .plan import Plan, dump_schedule_plan
+from .transit import TransitSpace, transit_path
 
 __all__ = ["METHODS", "DEFAULT_METHOD", "ScheduleOptions", "Transit", "Schedule",
            "schedule_tau", "order_phases", "transits_between", "plan_schedule", "dump_schedule"]
@@ -231,6 +232,7 @@ class _PhaseJob:
     sensing: Sensing
     weights: tuple[float, float, float, float]
     clearance: float
+    separation: float
     options: DesignOptions
 
 
@@ -241,11 +243,13 @@ def _fits(job: _PhaseJob) -> bool:
 def _design_phase(job: _PhaseJob) -> Plan:
     """The placement designed on the phase region, scored on the whole map."""
     result = design(job.region, job.shapes, job.sensing, job.weights, clearance=job.clearance,
-                    options=job.options)
+                    separation=job.separation, options=job.options)
     patrols = [r.patrol for r in result.plan.robots]
-    m = metrics(patrols, job.world, job.sensing, job.weights, clearance=job.clearance)
+    m = metrics(patrols, job.world, job.sensing, job.weights, clearance=job.clearance,
+                separation=job.separation)
     return Plan.from_patrols(job.world, job.sensing, job.weights, m, patrols,
-                             seed=job.options.seed, search=result.plan.search)
+                             seed=job.options.seed, search=result.plan.search,
+                             constraints=result.plan.constraints)
 
 
 Runner = Callable[[Sequence[_PhaseJob]], list[Plan]]
@@ -306,7 +310,8 @@ def _stop_workers(pool: cf.ProcessPoolExecutor) -> None:
 
 
 def _job(world: Map, region: shapely.Geometry, shapes: Sequence[str], sensing: Sensing,
-         weights: Sequence[float], clearance: float, options: DesignOptions) -> _PhaseJob | None:
+         weights: Sequence[float], clearance: float, separation: float,
+         options: DesignOptions) -> _PhaseJob | None:
     """The phase's design job, or None when the region is too small or the swarm does
     not fit it."""
     sub = region_map(world, region)
@@ -314,7 +319,7 @@ def _job(world: Map, region: shapely.Geometry, shapes: Sequence[str], sensing: S
         return None
     w = tuple(float(v) for v in weights)
     job = _PhaseJob(world, sub, tuple(shapes), sensing, (w[0], w[1], w[2], w[3]),
-                    float(clearance), options)
+                    float(clearance), float(separation), options)
     return job if _fits(job) else None
 
 
@@ -394,36 +399,23 @@ def order_phases(plans: Sequence[Plan]) -> list[int]:
     return min(tours)[1]
 
 
-def _transit_path(world: Map, start: np.ndarray, goal: np.ndarray, clearance: float
-                  ) -> tuple[np.ndarray, bool]:
-    """The lead's shortest collision-free path (planner.transit), and whether it was used.
-
-    Until planner.transit is in the tree, the straight segment stands in (and the
-    schedule says so in a note).
-    """
-    try:
-        from .transit import transit_path  # noqa: PLC0415 - optional until merged
-    except ImportError:
-        return np.array([start, goal], dtype=float), False
-    return np.asarray(transit_path(world, (float(start[0]), float(start[1])),
-                                   (float(goal[0]), float(goal[1])), clearance=clearance),
-                      dtype=float), True
-
-
-def transits_between(plans: Sequence[Plan], clearance: float) -> tuple[list[Transit], bool]:
-    """Each robot's transit from each phase to the next, and whether all are true paths.
+def transits_between(plans: Sequence[Plan], clearance: float) -> list[Transit]:
+    """Each robot's transit from each phase to the next (:func:`planner.transit.transit_path`).
 
     A robot's transit runs from its waypoint 0 in phase k (where its last lap ends) to its
-    waypoint 0 in phase k + 1, on the whole map with the clearance.
+    waypoint 0 in phase k + 1: a short path on the whole map keeping ``clearance`` from
+    every wall (the routes of the other robots are not obstacles: they are driven at other
+    times).
     """
+    if len(plans) < 2:
+        return []
+    space = TransitSpace.build(plans[0].world, clearance)
     out: list[Transit] = []
-    exact = True
     for k in range(len(plans) - 1):
         for a, b in zip(plans[k].robots, plans[k + 1].robots):
-            path, ok = _transit_path(plans[k].world, a.waypoints[0], b.waypoints[0], clearance)
-            exact = exact and ok
-            out.append(Transit(a.id, k, k + 1, path))
-    return out, exact
+            path = transit_path(space, tuple(a.waypoints[0]), tuple(b.waypoints[0]))
+            out.append(Transit(a.id, k, k + 1, np.asarray(path, dtype=float)))
+    return out
 
 
 # --------------------------------------------------------------------------- facade
@@ -441,6 +433,7 @@ def _candidates(schedule: ScheduleOptions, first_tau: float) -> list[int]:
 
 def plan_schedule(world: Map, shapes: Sequence[str], sensing: Sensing,
                   weights: Sequence[float], *, clearance: float = 0.5,
+                  separation: float | None = None,
                   options: DesignOptions = DesignOptions(),
                   schedule: ScheduleOptions = ScheduleOptions(),
                   scheduler: Any = None) -> Schedule:
@@ -450,8 +443,8 @@ def plan_schedule(world: Map, shapes: Sequence[str], sensing: Sensing,
     ----------
     world
         The map M.
-    shapes, sensing, weights, clearance
-        As for :func:`planner.design`; every phase uses the same swarm.
+    shapes, sensing, weights, clearance, separation
+        As for :func:`planner.design`; every phase uses the same swarm and route rules.
     options
         The design knobs of every phase.  Phase k uses seed ``options.seed + k``, and the
         start population is ``"feasible"`` unless ``options.init`` says otherwise;
@@ -485,6 +478,7 @@ def plan_schedule(world: Map, shapes: Sequence[str], sensing: Sensing,
     (2, 1, True)
     """
     margin = schedule.margin if schedule.margin is not None else 0.5 * sensing.range_m
+    sep = separation_for(clearance, separation)
     inner = replace(options, workers=1) if schedule.method == "voronoi" else options
     if options.init is None:
         # A phase region is cluttered (walls, cells' borders, covered cores): a start of
@@ -492,7 +486,7 @@ def plan_schedule(world: Map, shapes: Sequence[str], sensing: Sensing,
         inner = replace(inner, init="feasible")
 
     def make(region: shapely.Geometry, k: int) -> _PhaseJob | None:
-        return _job(world, region, shapes, sensing, weights, clearance,
+        return _job(world, region, shapes, sensing, weights, clearance, sep,
                     replace(inner, seed=options.seed + k))
 
     run = _runner(options.workers if schedule.method == "voronoi" else 1, scheduler)
@@ -533,7 +527,7 @@ def _finish(plans: list[Plan], schedule: ScheduleOptions, clearance: float,
             tried: list[dict[str, Any]]) -> Schedule:
     order = order_phases(plans)
     plans = [plans[k] for k in order]
-    transits, exact = transits_between(plans, clearance)
+    transits = transits_between(plans, clearance)
     tau = schedule_tau(plans)
     reached = tau >= schedule.target_tau
     notes = []
@@ -541,9 +535,6 @@ def _finish(plans: list[Plan], schedule: ScheduleOptions, clearance: float,
         notes.append(f"tau_schedule {tau:.3f} is below the target {schedule.target_tau:g} "
                      f"with {len(plans)} phases (at most {schedule.max_phases} tried); the best "
                      f"schedule found is written")
-    if not exact:
-        notes.append("planner.transit is not available: transits are straight segments, "
-                     "not checked against walls")
     search = {"method": schedule.method, "tried": tried,
               "phases": [p.search for p in plans]}
     return Schedule(tuple(plans), tuple(transits), schedule.method, tau, schedule.target_tau,
