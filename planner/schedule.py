@@ -17,7 +17,9 @@ phase 0 for ``laps`` laps, transits, patrols phase 1, and so on; the schedule's 
   the earlier phases left, plus a band of ``margin`` around it; one phase after another.
 
 ``phases=None`` (auto) takes the fewest phases that reach ``target_tau``, at most
-``max_phases``; when none does, the best schedule found is returned with
+``max_phases`` (voronoi: it tries growing counts, skipping those the coverage per phase
+seen so far cannot bring to the target, :func:`_next_count`; residual: it adds phases
+until the target is reached); when none does, the best schedule found is returned with
 ``reached=False`` and a note (``plan-routes`` prints it as a warning).  The phases are
 then ordered for short transits (:func:`order_phases`) and each robot gets a transit from
 each phase to the next (:func:`transits_between`).
@@ -56,7 +58,7 @@ __all__ = ["METHODS", "DEFAULT_METHOD", "ScheduleOptions", "Transit", "Schedule"
 METHODS = ("voronoi", "residual")
 #: The method of ``plan-routes --phase-method`` by default (benchmarks/RESULTS.md, "Issue 13:
 #: schedules", says why).
-DEFAULT_METHOD = "residual"
+DEFAULT_METHOD = "voronoi"
 
 #: A phase region that small (m²) is not worth a placement.
 _MIN_REGION = 1.0
@@ -213,6 +215,26 @@ def _largest(geom: shapely.Geometry) -> Polygon:
     return max(parts, key=lambda g: g.area) if parts else Polygon()
 
 
+def drivable(world: Map, clearance: float) -> shapely.Geometry:
+    """The part of M a robot can reach from anywhere else in it, keeping the clearance.
+
+    M shrunk by the clearance (a little more, for the polygonal buffers' error) falls
+    apart where passages are too narrow; M minus the other parts than the largest (each
+    grown by twice that) is kept.  A route planned inside it, grown by the clearance, lies
+    in the largest part of the space the transits drive in, so every transit exists.
+    """
+    r = clearance + max(0.02, 0.05 * clearance)
+    eroded = polygonal(shapely.buffer(world.free, -r, quad_segs=8))
+    parts = sorted(getattr(eroded, "geoms", [eroded]), key=lambda g: -g.area)
+    if len(parts) <= 1:
+        return world.free
+    # Cut out only the other parts (grown back past the clearance), so that M keeps its
+    # outline and the evaluator's cost, where there is nothing to cut.
+    return polygonal(shapely.difference(world.free,
+                                        shapely.buffer(shapely.union_all(parts[1:]), 2 * r,
+                                                       quad_segs=2)))
+
+
 def region_map(world: Map, region: shapely.Geometry) -> Map:
     """The map of a phase's design: the largest part of ``region`` ∩ M as its free space."""
     free = _largest(shapely.intersection(region, world.free))
@@ -311,10 +333,10 @@ def _stop_workers(pool: cf.ProcessPoolExecutor) -> None:
 
 def _job(world: Map, region: shapely.Geometry, shapes: Sequence[str], sensing: Sensing,
          weights: Sequence[float], clearance: float, separation: float,
-         options: DesignOptions) -> _PhaseJob | None:
-    """The phase's design job, or None when the region is too small or the swarm does
-    not fit it."""
-    sub = region_map(world, region)
+         options: DesignOptions, reach: shapely.Geometry | None = None) -> _PhaseJob | None:
+    """The phase's design job on ``region`` ∩ ``reach``, or None when that is too small or
+    the swarm does not fit it."""
+    sub = region_map(world, region if reach is None else shapely.intersection(region, reach))
     if sub.free.is_empty or sub.area < _MIN_REGION:
         return None
     w = tuple(float(v) for v in weights)
@@ -421,16 +443,6 @@ def transits_between(plans: Sequence[Plan], clearance: float) -> list[Transit]:
 # --------------------------------------------------------------------------- facade
 
 
-def _candidates(schedule: ScheduleOptions, first_tau: float) -> list[int]:
-    """Phase counts to try: the one asked for, or for auto from the fewest that could reach
-    the target (no placement triangulates more than the best single one, τ₁ of M) up to
-    ``max_phases``."""
-    if schedule.phases is not None:
-        return [int(schedule.phases)]
-    low = max(1, math.ceil(schedule.target_tau / first_tau - 1e-9)) if first_tau > 0 else 1
-    return list(range(min(low, schedule.max_phases), schedule.max_phases + 1))
-
-
 def plan_schedule(world: Map, shapes: Sequence[str], sensing: Sensing,
                   weights: Sequence[float], *, clearance: float = 0.5,
                   separation: float | None = None,
@@ -479,6 +491,8 @@ def plan_schedule(world: Map, shapes: Sequence[str], sensing: Sensing,
     """
     margin = schedule.margin if schedule.margin is not None else 0.5 * sensing.range_m
     sep = separation_for(clearance, separation)
+    reach = drivable(world, clearance)
+    shapely.prepare(reach)
     inner = replace(options, workers=1) if schedule.method == "voronoi" else options
     if options.init is None:
         # A phase region is cluttered (walls, cells' borders, covered cores): a start of
@@ -487,7 +501,7 @@ def plan_schedule(world: Map, shapes: Sequence[str], sensing: Sensing,
 
     def make(region: shapely.Geometry, k: int) -> _PhaseJob | None:
         return _job(world, region, shapes, sensing, weights, clearance, sep,
-                    replace(inner, seed=options.seed + k))
+                    replace(inner, seed=options.seed + k), reach)
 
     run = _runner(options.workers if schedule.method == "voronoi" else 1, scheduler)
     first = make(world.free, 0)
@@ -509,18 +523,28 @@ def plan_schedule(world: Map, shapes: Sequence[str], sensing: Sensing,
         return _finish(best, schedule, clearance, tried)
     best = run([first])
     tried.append({"phases": 1, "tau": round(schedule_tau(best), 9)})
-    if schedule.phases is None and schedule_tau(best) < schedule.target_tau:
-        for n in _candidates(schedule, schedule_tau(best)):
-            if n == 1:
-                continue
-            plans = _voronoi(world, n, make, margin, run)
-            tau = schedule_tau(plans)
-            tried.append({"phases": len(plans), "tau": round(tau, 9)})
-            if tau > schedule_tau(best) or tau >= schedule.target_tau:
-                best = plans
-            if tau >= schedule.target_tau:
-                break
+    n = 1
+    while schedule.phases is None and schedule_tau(best) < schedule.target_tau \
+            and n < schedule.max_phases:
+        n = _next_count(n, schedule_tau(best) if n == 1 else tau, schedule)
+        plans = _voronoi(world, n, make, margin, run)
+        tau = schedule_tau(plans)
+        tried.append({"phases": len(plans), "tau": round(tau, 9)})
+        if tau > schedule_tau(best) or tau >= schedule.target_tau:
+            best = plans
     return _finish(best, schedule, clearance, tried)
+
+
+def _next_count(n: int, tau: float, schedule: ScheduleOptions) -> int:
+    """The next phase count auto tries after ``n`` phases reached ``tau``.
+
+    The union of phases grows less than in proportion to their number (they overlap), so
+    ``n * target / tau`` phases is the fewest that could reach the target at the coverage
+    per phase seen so far; counts below it are skipped (for n = 1 this is target / τ₁, as no
+    placement triangulates more than the best single one).
+    """
+    want = math.ceil(n * schedule.target_tau / tau - 1e-9) if tau > 0 else n + 1
+    return int(min(max(n + 1, want), schedule.max_phases))
 
 
 def _finish(plans: list[Plan], schedule: ScheduleOptions, clearance: float,
