@@ -23,6 +23,7 @@ import time
 import numpy as np
 
 from geometry import Sensing, load_map
+from geometry.maps import condition_map
 from objectives import FastEvaluator, PatrolObjective
 from planner import schedule as schedule_module
 from planner.design import DEFAULT_WEIGHTS, DesignOptions
@@ -40,7 +41,8 @@ def _row(name: str, method: str, n: int, plans: list, seconds: float) -> str:
 
 
 def bench_schedule(args: argparse.Namespace) -> None:
-    world = load_map(args.map)
+    # As plan-routes plans it: a raster map on its conditioned outline.
+    world, _ = condition_map(load_map(args.map), speck_size=1.0)
     name = args.name or args.map.rsplit("/", 1)[-1]
     counts = [int(c) for c in args.phases.split(",")]
     options = DesignOptions(seed=args.seed, maxiter=args.maxiter, popsize=args.popsize,
@@ -83,7 +85,7 @@ def bench_schedule(args: argparse.Namespace) -> None:
 
 
 def bench_robots(args: argparse.Namespace) -> None:
-    world = load_map(args.map)
+    world, _ = condition_map(load_map(args.map), speck_size=1.0)
     sensing = Sensing.default("omni")
     print("| robots | ms per candidate | ms per candidate per robot |")
     print("|---|---|---|")

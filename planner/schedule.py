@@ -37,6 +37,7 @@ from typing import Any
 
 import numpy as np
 import shapely
+from scipy.sparse.csgraph import connected_components
 from shapely.geometry import MultiPolygon, Polygon
 
 from geometry import InputError, Map, Sensing
@@ -215,24 +216,25 @@ def _largest(geom: shapely.Geometry) -> Polygon:
     return max(parts, key=lambda g: g.area) if parts else Polygon()
 
 
-def drivable(world: Map, clearance: float) -> shapely.Geometry:
-    """The part of M a robot can reach from anywhere else in it, keeping the clearance.
+def drivable(world: Map, space: TransitSpace) -> shapely.Geometry:
+    """The part of M whose routes the transits can join, with the transits' clearance.
 
-    M shrunk by the clearance (a little more, for the polygonal buffers' error) falls
-    apart where passages are too narrow; M minus the other parts than the largest (each
-    grown by twice that) is kept.  A route planned inside it, grown by the clearance, lies
-    in the largest part of the space the transits drive in, so every transit exists.
+    The transit grid of ``space`` falls apart where passages are too narrow for it; M minus
+    the neighbourhood of every part but the largest (grown by the clearance and three grid
+    cells, which covers the points a route could hold there) is kept, so that a transit
+    exists between any two routes planned inside it.  M itself when the grid is in one
+    piece.
     """
-    r = clearance + max(0.02, 0.05 * clearance)
-    eroded = polygonal(shapely.buffer(world.free, -r, quad_segs=8))
-    parts = sorted(getattr(eroded, "geoms", [eroded]), key=lambda g: -g.area)
-    if len(parts) <= 1:
+    nodes = np.asarray(space.nodes)
+    if len(nodes) == 0:
         return world.free
-    # Cut out only the other parts (grown back past the clearance), so that M keeps its
-    # outline and the evaluator's cost, where there is nothing to cut.
-    return polygonal(shapely.difference(world.free,
-                                        shapely.buffer(shapely.union_all(parts[1:]), 2 * r,
-                                                       quad_segs=2)))
+    count, labels = connected_components(space.graph, directed=False)
+    if count <= 1:
+        return world.free
+    big = int(np.argmax(np.bincount(labels)))
+    others = shapely.multipoints(nodes[labels != big])
+    cut = shapely.buffer(others, space.clearance + 3.0 * space.cell, quad_segs=2)
+    return polygonal(shapely.difference(world.free, cut))
 
 
 def region_map(world: Map, region: shapely.Geometry) -> Map:
@@ -421,7 +423,8 @@ def order_phases(plans: Sequence[Plan]) -> list[int]:
     return min(tours)[1]
 
 
-def transits_between(plans: Sequence[Plan], clearance: float) -> list[Transit]:
+def transits_between(plans: Sequence[Plan], clearance: float,
+                     space: TransitSpace | None = None) -> list[Transit]:
     """Each robot's transit from each phase to the next (:func:`planner.transit.transit_path`).
 
     A robot's transit runs from its waypoint 0 in phase k (where its last lap ends) to its
@@ -431,7 +434,7 @@ def transits_between(plans: Sequence[Plan], clearance: float) -> list[Transit]:
     """
     if len(plans) < 2:
         return []
-    space = TransitSpace.build(plans[0].world, clearance)
+    space = space if space is not None else TransitSpace.build(plans[0].world, clearance)
     out: list[Transit] = []
     for k in range(len(plans) - 1):
         for a, b in zip(plans[k].robots, plans[k + 1].robots):
@@ -491,8 +494,12 @@ def plan_schedule(world: Map, shapes: Sequence[str], sensing: Sensing,
     """
     margin = schedule.margin if schedule.margin is not None else 0.5 * sensing.range_m
     sep = separation_for(clearance, separation)
-    reach = drivable(world, clearance)
-    shapely.prepare(reach)
+    # A finer transit grid than TransitSpace's default (clearance / 2): its nodes keep one
+    # cell more than the clearance from the walls, and passages narrower than that for the
+    # coarse grid would cut off phases a robot can drive to.
+    cell = max(0.05, clearance / 5.0, math.sqrt(world.area / 400_000))
+    space = TransitSpace.build(world, clearance, cell=cell)
+    reach = drivable(world, space)
     inner = replace(options, workers=1) if schedule.method == "voronoi" else options
     if options.init is None:
         # A phase region is cluttered (walls, cells' borders, covered cores): a start of
@@ -516,11 +523,11 @@ def plan_schedule(world: Map, shapes: Sequence[str], sensing: Sensing,
         best = _residual(world, schedule.phases or schedule.max_phases, make, margin, run,
                          run([first]), target)
         tried.append({"phases": len(best), "tau": round(schedule_tau(best), 9)})
-        return _finish(best, schedule, clearance, tried)
+        return _finish(best, schedule, space, tried)
     if schedule.phases is not None and schedule.phases > 1:
         best = _voronoi(world, schedule.phases, make, margin, run)
         tried.append({"phases": len(best), "tau": round(schedule_tau(best), 9)})
-        return _finish(best, schedule, clearance, tried)
+        return _finish(best, schedule, space, tried)
     best = run([first])
     tried.append({"phases": 1, "tau": round(schedule_tau(best), 9)})
     n = 1
@@ -532,7 +539,7 @@ def plan_schedule(world: Map, shapes: Sequence[str], sensing: Sensing,
         tried.append({"phases": len(plans), "tau": round(tau, 9)})
         if tau > schedule_tau(best) or tau >= schedule.target_tau:
             best = plans
-    return _finish(best, schedule, clearance, tried)
+    return _finish(best, schedule, space, tried)
 
 
 def _next_count(n: int, tau: float, schedule: ScheduleOptions) -> int:
@@ -547,11 +554,11 @@ def _next_count(n: int, tau: float, schedule: ScheduleOptions) -> int:
     return int(min(max(n + 1, want), schedule.max_phases))
 
 
-def _finish(plans: list[Plan], schedule: ScheduleOptions, clearance: float,
+def _finish(plans: list[Plan], schedule: ScheduleOptions, space: TransitSpace,
             tried: list[dict[str, Any]]) -> Schedule:
     order = order_phases(plans)
     plans = [plans[k] for k in order]
-    transits = transits_between(plans, clearance)
+    transits = transits_between(plans, space.clearance, space)
     tau = schedule_tau(plans)
     reached = tau >= schedule.target_tau
     notes = []
