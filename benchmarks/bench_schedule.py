@@ -22,7 +22,7 @@ import time
 
 import numpy as np
 
-from geometry import Sensing, load_map
+from geometry import InputError, Sensing, load_map
 from geometry.maps import condition_map
 from objectives import FastEvaluator, PatrolObjective
 from planner import schedule as schedule_module
@@ -87,12 +87,17 @@ def bench_schedule(args: argparse.Namespace) -> None:
 def bench_robots(args: argparse.Namespace) -> None:
     world, _ = condition_map(load_map(args.map), speck_size=1.0)
     sensing = Sensing.default("omni")
-    print("| robots | ms per candidate | ms per candidate per robot |")
-    print("|---|---|---|")
-    for n in (4, 8, 16):
-        shapes = tuple(SHAPES[k % 4] for k in range(n))
+    print("| robots | shapes (repeated) | edges | ms per candidate | ms per candidate per robot |")
+    print("|---|---|---|---|---|")
+    for n, pattern in ((4, SHAPES), (8, SHAPES), (16, SHAPES), (16, ("tri", "tri", "sq", "tri"))):
+        shapes = tuple(pattern[k % 4] for k in range(n))
+        edges = sum({"tri": 3, "sq": 4, "hex": 6}[s] for s in shapes)
         objective = PatrolObjective(world, shapes, sensing, DEFAULT_WEIGHTS, 0.5)
-        fast = FastEvaluator(objective)
+        try:
+            fast = FastEvaluator(objective)
+        except InputError as exc:
+            print(f"| {n} | {','.join(pattern)} | {edges} | refused: {exc} | |", flush=True)
+            continue
         lo, hi = np.array(objective.bounds).T
         rng = np.random.default_rng(0)
         x = lo[:, None] + (hi - lo)[:, None] * rng.random((len(lo), args.candidates))
@@ -103,7 +108,8 @@ def bench_robots(args: argparse.Namespace) -> None:
             for k in range(0, x.shape[1], 16):
                 fast(x[:, k:k + 16])
             best = min(best, (time.perf_counter() - t0) / x.shape[1] * 1e3)
-        print(f"| {n} | {best:.3f} | {best / n:.3f} |", flush=True)
+        print(f"| {n} | {','.join(pattern)} | {edges} | {best:.3f} | {best / n:.3f} |",
+              flush=True)
 
 
 def main() -> None:
