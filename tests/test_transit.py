@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 from geometry import map_from_polygons
 from geometry.errors import InputError
 from planner.transit import TransitSpace, path_length, transit_path
-from tests.mapfiles import PAPER_BOUNDARY
+from mapfiles import PAPER_BOUNDARY
 
 HALL = map_from_polygons([[0, 0], [20, 0], [20, 10], [0, 10]],
                          [[[9, 0], [11, 0], [11, 8], [9, 8]]])
