@@ -157,6 +157,23 @@ def ignore_interrupts() -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
+def stop_workers(pool: Any) -> None:
+    """Terminate a ``concurrent.futures.ProcessPoolExecutor``'s worker processes now.
+
+    Ctrl-C or a failed task should not wait for the tasks still running.  Python 3.14 has
+    ``terminate_workers``; before it, the pool's process table is the only way in.
+    """
+    terminate = getattr(pool, "terminate_workers", None)
+    if terminate is not None:
+        terminate()
+        return
+    for process in list((getattr(pool, "_processes", None) or {}).values()):
+        if process.is_alive():
+            process.terminate()
+    for process in list((getattr(pool, "_processes", None) or {}).values()):
+        process.join(timeout=5.0)
+
+
 class SigintDeferred:
     """Hold Ctrl-C back while worker processes start, from construction to :meth:`release`.
 

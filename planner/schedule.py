@@ -41,7 +41,7 @@ from scipy.sparse.csgraph import connected_components
 from shapely.geometry import MultiPolygon, Polygon
 
 from geometry import InputError, Map, Sensing
-from geometry.commandline import ignore_interrupts
+from geometry.commandline import ignore_interrupts, stop_workers
 from geometry.errors import describe
 from geometry.maps.model import polygonal
 from geometry.observations import coverage
@@ -313,24 +313,11 @@ def _runner(workers: int, scheduler: Any = None) -> Runner:
             return list(pool.map(_design_phase, jobs))
         except BaseException:
             # Ctrl-C or a failed cell: stop the other cells now instead of waiting for them.
-            _stop_workers(pool)
+            stop_workers(pool)
             raise
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
     return run
-
-
-def _stop_workers(pool: cf.ProcessPoolExecutor) -> None:
-    """Terminate a pool's processes (``terminate_workers`` from Python 3.14 on)."""
-    terminate = getattr(pool, "terminate_workers", None)
-    if terminate is not None:
-        terminate()
-        return
-    for process in list((getattr(pool, "_processes", None) or {}).values()):
-        if process.is_alive():
-            process.terminate()
-    for process in list((getattr(pool, "_processes", None) or {}).values()):
-        process.join(timeout=5.0)
 
 
 def _job(world: Map, region: shapely.Geometry, shapes: Sequence[str], sensing: Sensing,

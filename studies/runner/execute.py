@@ -31,7 +31,7 @@ from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from geometry.commandline import ignore_interrupts
+from geometry.commandline import ignore_interrupts, stop_workers
 from geometry.errors import InputError, describe
 
 from .store import ResultStore, task_key
@@ -188,24 +188,10 @@ def _run_pool(fn: Callable[[Any], Any], pending: Sequence[Any], store: ResultSto
             # Ctrl-C, or an error in a task or in record: stop now rather than wait for
             # the tasks in flight (a plan task runs for up to a minute).  What finished is
             # stored, so running the study again resumes from there.
-            _stop_workers(pool)
+            stop_workers(pool)
             raise
         finally:
             pool.shutdown(wait=True, cancel_futures=True)
-
-
-def _stop_workers(pool: cf.ProcessPoolExecutor) -> None:
-    """Terminate a pool's worker processes (``ProcessPoolExecutor.terminate_workers`` from
-    Python 3.14 on; the process table before it)."""
-    terminate = getattr(pool, "terminate_workers", None)
-    if terminate is not None:
-        terminate()
-        return
-    for process in list((getattr(pool, "_processes", None) or {}).values()):
-        if process.is_alive():
-            process.terminate()
-    for process in list((getattr(pool, "_processes", None) or {}).values()):
-        process.join(timeout=5.0)
 
 
 def _run_dask(fn: Callable[[Any], Any], pending: Sequence[Any], scheduler: str | Client,
