@@ -35,6 +35,9 @@ TINY = Budgets(maxiter_omni=3, maxiter_directional=1, popsize=5, refine_points=2
 TINY_ARGS = ["--maxiter-omni", "3", "--maxiter-directional", "1", "--popsize", "5",
              "--refine-points", "200", "--refine-maxiter", "5"]
 STUDY = PaperStudy(trials=TRIALS, seed=0, budgets=TINY)
+# One worker runs this module (pytest -n 2 --dist loadgroup), so that the two-minute study of
+# the module fixture runs once rather than once per worker.
+pytestmark = pytest.mark.xdist_group("paper_study")
 
 
 def _command(*args: str) -> list[str]:
