@@ -386,8 +386,16 @@ def write_qgc_plan(robot: RobotPlan, origin: GeoOrigin, path: PathLike, *,
         raise InputError("write_qgc_plan", "cruise_speed", "a speed > 0 m/s",
                          repr(cruise_speed))
     loop = _qgc_loop(robot, origin)
-    home_lat, home_lon, _ = loop[0]
-    doc = {
+    doc = qgc_plan_document(loop, origin, altitude, cruise_speed, firmware)
+    return atomic_write_text(path, _json_text(doc))
+
+
+def qgc_plan_document(geo: np.ndarray, origin: GeoOrigin, altitude: float, cruise_speed: float,
+                      firmware: Literal["px4", "ardupilot"]) -> dict[str, Any]:
+    """The JSON document of a QGroundControl ``.plan`` flying ``geo`` ((n, 3) lat, lon,
+    height rows in driving order), home at its first row (``docs/outputs.md``)."""
+    home_lat, home_lon, _ = geo[0]
+    return {
         "fileType": "Plan",
         "geoFence": {"circles": [], "polygons": [], "version": 2},
         "groundStation": "QGroundControl",
@@ -396,7 +404,7 @@ def write_qgc_plan(robot: RobotPlan, origin: GeoOrigin, path: PathLike, *,
             "firmwareType": MAV_AUTOPILOT[firmware],
             "globalPlanAltitudeMode": QGC_ALTITUDE_MODE_RELATIVE,
             "hoverSpeed": cruise_speed,
-            "items": _qgc_items(loop, altitude),
+            "items": _qgc_items(geo, altitude),
             "plannedHomePosition": [float(home_lat), float(home_lon), float(origin.alt)],
             "vehicleType": MAV_TYPE_GROUND_ROVER,
             "version": 2,
@@ -404,7 +412,16 @@ def write_qgc_plan(robot: RobotPlan, origin: GeoOrigin, path: PathLike, *,
         "rallyPoints": {"points": [], "version": 2},
         "version": 1,
     }
-    return atomic_write_text(path, _json_text(doc))
+
+
+def wpl_text(geo: np.ndarray, origin: GeoOrigin, altitude: float) -> str:
+    """The ``QGC WPL 110`` text flying ``geo`` ((n, 3) lat, lon, height rows in driving
+    order): home at its first row, then every row (``write_qgc_wpl``)."""
+    lines = ["QGC WPL 110"]
+    lines.append(_wpl_row(0, 1, MAV_FRAME_GLOBAL, geo[0, 0], geo[0, 1], float(origin.alt)))
+    for k, (lat, lon, _) in enumerate(geo, start=1):
+        lines.append(_wpl_row(k, 0, MAV_FRAME_GLOBAL_RELATIVE_ALT, lat, lon, altitude))
+    return "\n".join(lines) + "\n"
 
 
 def _qgc_items(loop: np.ndarray, altitude: float) -> list[dict[str, Any]]:
@@ -467,12 +484,7 @@ def write_qgc_wpl(robot: RobotPlan, origin: GeoOrigin, path: PathLike, *,
         ``path``.
     """
     altitude = _check_altitude("write_qgc_wpl", altitude)
-    loop = _qgc_loop(robot, origin)
-    lines = ["QGC WPL 110"]
-    lines.append(_wpl_row(0, 1, MAV_FRAME_GLOBAL, loop[0, 0], loop[0, 1], float(origin.alt)))
-    for k, (lat, lon, _) in enumerate(loop, start=1):
-        lines.append(_wpl_row(k, 0, MAV_FRAME_GLOBAL_RELATIVE_ALT, lat, lon, altitude))
-    return atomic_write_text(path, "\n".join(lines) + "\n")
+    return atomic_write_text(path, wpl_text(_qgc_loop(robot, origin), origin, altitude))
 
 
 # --------------------------------------------------------------------------- everything

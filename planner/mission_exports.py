@@ -30,18 +30,13 @@ from geometry.maps import map_to_geodetic
 
 from .exports import (
     CRS_NOTE,
-    MAV_AUTOPILOT,
-    MAV_FRAME_GLOBAL,
-    MAV_FRAME_GLOBAL_RELATIVE_ALT,
-    MAV_TYPE_GROUND_ROVER,
     NO_GEO_ORIGIN_NOTE,
-    QGC_ALTITUDE_MODE_RELATIVE,
     ExportReport,
     _check_file_stem,
     _json_text,
-    _qgc_items,
     _route_properties,
-    _wpl_row,
+    qgc_plan_document,
+    wpl_text,
     yaw_to_quaternion_wxyz,
 )
 from .schedule import Schedule
@@ -145,27 +140,9 @@ def _write_nav2(m: MissionPath, path: Path, z: float = 0.0) -> Path:
 def _write_qgc(m: MissionPath, origin: Any, out: Path,
                firmware: Literal["px4", "ardupilot"], cruise_speed: float) -> list[Path]:
     geo = map_to_geodetic(m.xy, origin)
-    home_lat, home_lon, _ = geo[0]
-    doc = {
-        "fileType": "Plan",
-        "geoFence": {"circles": [], "polygons": [], "version": 2},
-        "groundStation": "QGroundControl",
-        "mission": {
-            "cruiseSpeed": cruise_speed, "firmwareType": MAV_AUTOPILOT[firmware],
-            "globalPlanAltitudeMode": QGC_ALTITUDE_MODE_RELATIVE, "hoverSpeed": cruise_speed,
-            "items": _qgc_items(geo, 0.0),
-            "plannedHomePosition": [float(home_lat), float(home_lon), float(origin.alt)],
-            "vehicleType": MAV_TYPE_GROUND_ROVER, "version": 2,
-        },
-        "rallyPoints": {"points": [], "version": 2},
-        "version": 1,
-    }
+    doc = qgc_plan_document(geo, origin, 0.0, cruise_speed, firmware)
     plan_path = atomic_write_text(out / f"{m.robot}.plan", _json_text(doc))
-    lines = ["QGC WPL 110", _wpl_row(0, 1, MAV_FRAME_GLOBAL, geo[0, 0], geo[0, 1],
-                                     float(origin.alt))]
-    for k, (lat, lon, _) in enumerate(geo, start=1):
-        lines.append(_wpl_row(k, 0, MAV_FRAME_GLOBAL_RELATIVE_ALT, lat, lon, 0.0))
-    wpl = atomic_write_text(out / f"{m.robot}.waypoints", "\n".join(lines) + "\n")
+    wpl = atomic_write_text(out / f"{m.robot}.waypoints", wpl_text(geo, origin, 0.0))
     return [plan_path, wpl]
 
 
