@@ -481,11 +481,7 @@ def plan_schedule(world: Map, shapes: Sequence[str], sensing: Sensing,
     """
     margin = schedule.margin if schedule.margin is not None else 0.5 * sensing.range_m
     sep = separation_for(clearance, separation)
-    # A finer transit grid than TransitSpace's default (clearance / 2): its nodes keep one
-    # cell more than the clearance from the walls, and passages narrower than that for the
-    # coarse grid would cut off phases a robot can drive to.
-    cell = max(0.05, clearance / 5.0, math.sqrt(world.area / 400_000))
-    space = TransitSpace.build(world, clearance, cell=cell)
+    space = TransitSpace.build(world, clearance)
     reach = drivable(world, space)
     inner = replace(options, workers=1) if schedule.method == "voronoi" else options
     if options.init is None:

@@ -30,7 +30,7 @@ from geometry.maps import Map
 __all__ = ["TransitSpace", "transit_path", "path_length"]
 
 _QUAD_SEGS = 4          # chords per quarter circle of the eroded outline
-_MAX_CELLS = 150_000     # grid cells at most, whatever the map's size
+_MAX_CELLS = 400_000     # grid cells at most, whatever the map's size
 _NEAREST = 48            # grid nodes tried when joining an end point to the grid
 
 
@@ -78,14 +78,16 @@ class TransitSpace:
         clearance
             Distance to keep from walls and obstacles, metres (>= 0).
         cell
-            Grid spacing; default half the clearance, coarsened so that the grid has
-            at most 150,000 cells, and at least 5 cm.
+            Grid spacing; default a fifth of the clearance, coarsened so that the grid
+            has at most 400,000 cells, and at least 5 cm.  Nodes keep a cell more than
+            the clearance from the walls, so a coarse grid closes passages a robot
+            could drive (half the clearance cut 40 % of a cluttered site off).
         """
         if not math.isfinite(clearance) or clearance < 0:
             raise InputError("transit", "clearance", "a distance >= 0 m", describe(clearance))
         free = world.free
         if cell is None:
-            cell = max(0.05, clearance / 2, math.sqrt(free.area / _MAX_CELLS))
+            cell = max(0.05, clearance / 5, math.sqrt(free.area / _MAX_CELLS))
         if not math.isfinite(cell) or cell <= 0:
             raise InputError("transit", "cell", "a grid spacing > 0 m", describe(cell))
         walls = free.boundary
