@@ -26,6 +26,7 @@ from geometry.sensing import parse_shapes
 from .design import DEFAULT_WEIGHTS, REFINEMENTS, DesignOptions, check_fits, design
 from .exports import ExportReport, export_plan
 from .figure import draw_plan
+from .investigate import InvestigationTarget, design_investigation, load_target
 from .plan import Plan, rotation_deg, write_plan
 from .schedule import DEFAULT_METHOD, METHODS, Schedule, ScheduleOptions
 from .search import Progress
@@ -75,6 +76,7 @@ class Arguments:
     map_path: str
     schedule: ScheduleOptions | None = None
     scheduler: str | None = None
+    target: InvestigationTarget | None = None
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -122,6 +124,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--speed", default=None, help="driving speed in m/s (default 0.5)")
     p.add_argument("--scheduler", default=None,
                    help="Dask scheduler address for the voronoi cells (default: --workers)")
+    p.add_argument("--investigate", default=None, metavar="ESTIMATE.json",
+                   help="plan a second look: place the swarm so that its next fix inside this "
+                        "estimate (one localize-emitter --json object) is most precise")
     p.add_argument("--out", default="plan-out", help="output folder (default ./plan-out)")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no table")
     return p
@@ -202,12 +207,19 @@ def parse_args(argv: Sequence[str] | None = None) -> Arguments:
     if range_m is None and not math.isfinite(sensing.range_m):
         raise InputError("--sensing-range", "", "a finite range", describe(sensing.range_m))
     check_fits(shapes, world, sensing, clearance, map_name=str(a.map))
+    target = None
+    if a.investigate is not None:
+        if schedule is not None:
+            raise InputError("--investigate", "", "a single placement (no --phases, "
+                             "--target-tau, --max-phases, --phase-method, --laps, --speed "
+                             "or --scheduler with it)", "schedule flags")
+        target = load_target(a.investigate, world)
     options = DesignOptions(seed=seed, maxiter=maxiter, popsize=popsize, workers=workers,
                             refine=a.refine)
     return Arguments(world=world, sensing=sensing, shapes=shapes, weights=weights,
                      clearance=clearance, separation=separation, options=options, out=out,
                      quiet=a.quiet, map_path=a.map, schedule=schedule,
-                     scheduler=a.scheduler)
+                     scheduler=a.scheduler, target=target)
 
 
 def _table(plan: Plan) -> str:
@@ -305,9 +317,15 @@ def main(argv: Sequence[str] | None = None) -> int:
             bar.set_postfix(best=f"{p.best_f:.4f}")
 
     try:
-        result = design(args.world, args.shapes, args.sensing, args.weights,
-                        clearance=args.clearance, separation=args.separation,
-                        options=args.options, callback=progress)
+        if args.target is not None:
+            result = design_investigation(args.world, args.shapes, args.sensing, args.target,
+                                          clearance=args.clearance,
+                                          separation=args.separation, options=args.options,
+                                          callback=progress)
+        else:
+            result = design(args.world, args.shapes, args.sensing, args.weights,
+                            clearance=args.clearance, separation=args.separation,
+                            options=args.options, callback=progress)
     finally:
         if bar is not None:
             bar.close()
@@ -316,6 +334,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not args.quiet:
         print(_table(plan))
         print(result.summary())
+        if plan.investigates is not None:
+            inv = plan.investigates
+            print(f"investigation of {inv['source']}: expected precision "
+                  f"{inv['expected_precision']:.3f}, {100 * inv['covered']:.0f} % of the "
+                  f"estimate's weight where a fix within about {inv['resolution_m']:g} m is "
+                  f"likely (region {args.target.region.area:.1f} m2)")
         for note in report.notes:
             print(f"note: {note}")
         print(f"wrote {len(written)} files to {args.out}/")

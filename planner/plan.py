@@ -89,6 +89,9 @@ class Plan:
     constraints
         The route rules the plan keeps: ``{clearance_m, separation_m, clearance_rule}``;
         None (no ``constraints`` block in the file) for the paper's rule.
+    investigates
+        An investigation plan's ``investigates`` record (:mod:`planner.investigate`): the
+        estimate it was planned for and what the plan expects of it; None otherwise.
     """
 
     world: Map
@@ -99,17 +102,20 @@ class Plan:
     seed: int | None = None
     search: dict[str, Any] = field(default_factory=dict)
     constraints: dict[str, Any] | None = None
+    investigates: dict[str, Any] | None = None
 
     @classmethod
     def from_patrols(cls, world: Map, sensing: Sensing, weights: tuple[float, ...],
                      metrics: Metrics, patrols: list[Patrol], *, seed: int | None = None,
                      search: dict[str, Any] | None = None,
-                     constraints: dict[str, Any] | None = None) -> Plan:
+                     constraints: dict[str, Any] | None = None,
+                     investigates: dict[str, Any] | None = None) -> Plan:
         """A plan of ``patrols``, robots named ``robot0``, ``robot1``, ... in order."""
         robots = tuple(RobotPlan(f"robot{k}", p, antenna_offsets(p.shape, sensing.antenna))
                        for k, p in enumerate(patrols))
         return cls(world, sensing, tuple(weights), metrics, robots, seed, dict(search or {}),
-                   None if constraints is None else dict(constraints))
+                   None if constraints is None else dict(constraints),
+                   None if investigates is None else dict(investigates))
 
 
 def rotation_deg(patrol: Patrol) -> float:
@@ -185,6 +191,8 @@ def plan_to_dict(plan: Plan) -> dict[str, Any]:
     }
     if plan.constraints is not None:
         out["constraints"] = plan.constraints
+    if plan.investigates is not None:
+        out["investigates"] = plan.investigates
     return out
 
 

@@ -85,9 +85,11 @@ def population_evaluator(objective: PatrolObjective) -> Evaluator:
     """The fastest exact evaluator available for this objective, (D, S) -> (S,).
 
     :class:`~objectives.FastEvaluator` where it computes the objective itself (omni
-    sensing), else the objective's own reference evaluator.
+    sensing), else the objective's own evaluator (an objective of another kind, such as
+    :class:`~objectives.investigation.InvestigationObjective`, scores populations itself).
     """
-    if not FastEvaluator.supports_objective(objective):
+    if not isinstance(objective, PatrolObjective) or not FastEvaluator.supports_objective(
+            objective):
         return objective
     return FastEvaluator(objective)
 
