@@ -77,23 +77,12 @@ class LineNoise:
     end_m: float = 1.0
 
 
-def _rot90(v: np.ndarray) -> np.ndarray:
-    return np.stack([-v[..., 1], v[..., 0]], axis=-1)
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-
-
-def _add(J: np.ndarray, normal: np.ndarray, inside: np.ndarray, sigma: np.ndarray) -> None:
-    """J (S, K, 3) += Σ over the element axis of n nᵀ / σ² where inside.
-
-    ``normal`` is (S, e, 1|K, 2) and ``inside``/``sigma`` (S, e, K)."""
-    w = np.where(inside, 1.0 / np.square(sigma), 0.0)
-    nx, ny = normal[..., 0], normal[..., 1]
-    J[..., 0] += (w * (nx * nx)).sum(axis=1)
-    J[..., 1] += (w * (nx * ny)).sum(axis=1)
-    J[..., 2] += (w * (ny * ny)).sum(axis=1)
+def _add_fixed(J: np.ndarray, nx: np.ndarray, ny: np.ndarray, w: np.ndarray) -> None:
+    """J (S, K, 3) += Σ_e w n nᵀ for lines whose normal (S, e) does not depend on the point;
+    ``w`` (S, e, K) is 1/σ² where the line exists, else 0."""
+    J[..., 0] += np.einsum("sek,se->sk", w, nx * nx)
+    J[..., 1] += np.einsum("sek,se->sk", w, nx * ny)
+    J[..., 2] += np.einsum("sek,se->sk", w, ny * ny)
 
 
 def line_information(vertices: Sequence[np.ndarray], shapes: Sequence[str], sensing: Sensing,
@@ -134,40 +123,51 @@ def line_information(vertices: Sequence[np.ndarray], shapes: Sequence[str], sens
     S = vertices[0].shape[0] if vertices else 0
     J = np.zeros((S, len(p), 3))
     sr = float(sensing.range_m)
+    px, py = p[:, 0], p[:, 1]
     for verts, shape in zip(vertices, shapes):
-        a = verts
-        b = np.roll(verts, -1, axis=1)
-        edge = b - a                                          # (S, n, 2)
-        length = np.hypot(edge[..., 0], edge[..., 1])
-        u = edge / length[..., None]
-        rel = p[None, None] - a[:, :, None]                   # (S, n, K, 2)
+        ax, ay = verts[..., 0], verts[..., 1]                 # (S, n)
+        bx, by = np.roll(ax, -1, axis=1), np.roll(ay, -1, axis=1)
+        length = np.hypot(bx - ax, by - ay)
+        ux, uy = (bx - ax) / length, (by - ay) / length
+        rx = px[None, None] - ax[..., None]                   # (S, n, K)
+        ry = py[None, None] - ay[..., None]
+        L = length[..., None]
         if sensing.antenna == "omni":
-            t = np.einsum("snkc,snc->snk", rel, u)
-            d = np.abs(_cross(u[:, :, None], rel))
-            inside = (t > 0) & (t < length[..., None]) & (d <= sr)
-            sigma = _edge_sigma(t, length, d, noise, directional=False)
-            _add(J, u[:, :, None], inside, sigma)
+            t = rx * ux[..., None] + ry * uy[..., None]
+            d = np.abs(ux[..., None] * ry - uy[..., None] * rx)
+            inside = (t > 0) & (t < L) & (d <= sr)
+            w = np.where(inside, _edge_sigma(t, length, d, noise, directional=False) ** -2.0, 0.0)
+            _add_fixed(J, ux, uy, w)
             continue
-        n = SHAPE_SIDES[shape]
-        turn = 2.0 * math.pi / n
-        heading = np.arctan2(u[..., 1], u[..., 0])
+        turn = 2.0 * math.pi / SHAPE_SIDES[shape]
+        # The turn at the edge's end: vector and distance from its apex b to each point.
+        vx = px[None, None] - bx[..., None]
+        vy = py[None, None] - by[..., None]
+        dist = np.sqrt(vx * vx + vy * vy)
+        near = (dist <= sr) & (dist > 0)
+        turn_w = np.hypot(noise.position_m, np.maximum(dist, 0.5) * noise.angle_rad) ** -2.0
+        inv = 1.0 / np.where(dist > 0, dist, 1.0)
+        tnx, tny = -vy * inv, vx * inv                        # the turn line's normal
+        cross_u = ux[..., None] * ry - uy[..., None] * rx      # u × r
         for psi in antenna_offsets(shape, "directional"):
-            bore = np.stack([np.cos(heading + psi), np.sin(heading + psi)], axis=-1)
-            den = _cross(u, bore)[..., None]                  # (S, n, 1)
-            r = _cross(u[:, :, None], rel) / den
-            t = _cross(rel, bore[:, :, None]) / den
-            inside = (t >= 0) & (t <= length[..., None]) & (r >= 0) & (r <= sr)
-            sigma = _edge_sigma(t, length, r, noise, directional=True)
-            _add(J, _rot90(bore)[:, :, None], inside, sigma)
-            # The turn at vertex k+1 sweeps the boresight clockwise through ``turn``.
-            v = p[None, None] - b[:, :, None]
-            dist = np.hypot(v[..., 0], v[..., 1])
-            start = (heading - turn + psi)[..., None]
-            bearing = np.arctan2(v[..., 1], v[..., 0])
-            inside = (np.mod(bearing - start, 2 * math.pi) <= turn) & (dist <= sr) & (dist > 0)
-            sigma = np.hypot(noise.position_m, np.maximum(dist, 0.5) * noise.angle_rad)
-            normal = _rot90(v / np.where(dist > 0, dist, 1.0)[..., None])
-            _add(J, normal, inside, sigma)
+            c, s_ = math.cos(psi), math.sin(psi)
+            cx, cy = ux * c - uy * s_, ux * s_ + uy * c           # boresight, (S, n)
+            den = (ux * cy - uy * cx)[..., None]
+            r = cross_u / den
+            t = (rx * cy[..., None] - ry * cx[..., None]) / den
+            inside = (t >= 0) & (t <= L) & (r >= 0) & (r <= sr)
+            w = np.where(inside, _edge_sigma(t, length, r, noise, directional=True) ** -2.0, 0.0)
+            _add_fixed(J, -cy, cx, w)
+            # The turn sweeps the boresight clockwise through ``turn``, from heading + ψ
+            # to heading + ψ − turn; the sector is bounded by those two rays (turn < π).
+            c0, s0 = math.cos(psi - turn), math.sin(psi - turn)
+            d0x, d0y = ux * c0 - uy * s0, ux * s0 + uy * c0
+            inside = (near & (d0x[..., None] * vy - d0y[..., None] * vx >= 0)
+                      & (vx * cy[..., None] - vy * cx[..., None] >= 0))
+            w = np.where(inside, turn_w, 0.0)
+            J[..., 0] += (w * tnx * tnx).sum(axis=1)
+            J[..., 1] += (w * tnx * tny).sum(axis=1)
+            J[..., 2] += (w * tny * tny).sum(axis=1)
     return J
 
 
