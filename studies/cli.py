@@ -6,7 +6,9 @@ Subcommands:
   (the contract CSV) one emitter would give, with optional shadowing, dropouts, pose noise
   and several laps (:mod:`studies.sim.simulate`);
 - ``paper``: the paper reproduction of ``docs/protocol.md`` (:mod:`studies.paper`);
-- ``sweep``: studies of the objective's weights w1–w4 (:mod:`studies.sweep`).
+- ``sweep``: studies of the objective's weights w1–w4 (:mod:`studies.sweep`);
+- ``investigate``: a Monte Carlo of the closed loop, patrol -> localize -> investigate ->
+  patrol -> fuse (:mod:`studies.investigate`).
 
 Every argument is checked before any work starts; bad input ends as one stderr line naming
 the argument or file and what was expected, exit status 2, nothing written.  Ctrl-C ends
@@ -34,6 +36,8 @@ from geometry.planfile import load_plan
 from geometry.sensing import parse_shapes
 from planner.design import check_fits, default_maxiter
 
+from .investigate.command import FLAGS as INVESTIGATE_FLAGS
+from .investigate.command import add_investigate
 from .paper import (CONFIG_NAMES, FIGURE_NAMES, REPORT_NAME, RESULTS_NAME, Budgets, PaperStudy,
                     StageProgress, run_paper_study)
 from .runner import TaskProgress, connect_scheduler
@@ -72,6 +76,7 @@ FLAGS = {
     # both studies
     "run_tasks.workers": "--workers", "connect_scheduler.address": "--scheduler",
     "parse_shapes.shapes": "--shapes", "check_fits.shapes": "--shapes",
+    **INVESTIGATE_FLAGS,
 }
 
 #: Error sources whose field is a place inside one flag's value (a part of ``--grid``, the
@@ -434,13 +439,15 @@ def _run_sweep(a: argparse.Namespace) -> int:
 def build_parser() -> argparse.ArgumentParser:
     """The ``run-study`` parser (its errors are :class:`InputError`)."""
     p = make_parser(PROG, "Validation studies of patrol plans: RF simulation of RSS logs "
-                    "(simulate), the seed paper's reproduction (paper) and studies of the "
-                    "objective's weights (sweep).")
+                    "(simulate), the seed paper's reproduction (paper), studies of the "
+                    "objective's weights (sweep) and of the closed investigation loop "
+                    "(investigate).")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", required=True,
                            parser_class=type(p))
     _add_simulate(sub)
     _add_paper(sub)
     _add_sweep(sub)
+    add_investigate(sub)
     return p
 
 
