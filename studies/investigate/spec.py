@@ -154,8 +154,10 @@ class InvestigateStudy:
 
     Examples
     --------
+    >>> from pathlib import Path
     >>> from geometry.planfile import load_plan
-    >>> plan = load_plan("benchmarks/plans/partial_omni_a.yaml")
+    >>> root = Path(__file__).resolve().parents[2]  # the source tree
+    >>> plan = load_plan(root / "benchmarks" / "plans" / "partial_omni_a.yaml")
     >>> study = InvestigateStudy(plan, plan.world, trials=2, seed=0)
     >>> study.keys(), study.shapes
     ([['investigate', 0], ['investigate', 1]], ('tri', 'tri', 'sq', 'hex'))
