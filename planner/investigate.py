@@ -266,8 +266,12 @@ def load_target(path: str | os.PathLike[str], world: Map, *,
 
 
 def default_investigation_maxiter(sensing: Sensing) -> int:
-    """DE generations of an investigation: the problem is local, so fewer than a plan's."""
-    return 80 if sensing.antenna == "omni" else 60
+    """DE generations of an investigation: the problem is local, so fewer than a plan's.
+
+    On the paper map DE gains little after these (omni −0.7536 at 60 generations against
+    −0.7552 at 80; directional −0.858 at 40 and at 60), and the casadi polish then gains more
+    per second than further generations."""
+    return 60 if sensing.antenna == "omni" else 40
 
 
 def _box(world: Map, shapes: Sequence[str], sensing: Sensing,
