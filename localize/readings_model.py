@@ -60,6 +60,7 @@ _Q_RANGE = (0.01, 0.9)
 _MISSING_SPAN = 4.0  # a bin of missing readings spans this many bins of received ones
 _NEWTON = 1
 _CHUNK = 1024
+_BLOCK_CELLS = 32_768  # points × bins of one block of the likelihood
 _MIN_NOISE_SAMPLES = 20
 _MIN_NOISE_DB = 0.01  # a receiver is never taken to be cleaner than this  # candidate points per block of the likelihood (memory, not speed)
 
@@ -191,6 +192,11 @@ class Readings:
         hot_miss = np.zeros((miss.size, self.n_levels))
         hot_miss[np.arange(miss.size), self.level[miss]] = 1.0
         return got, miss, hot_got, hot_miss
+
+    @cached_property
+    def _prepared(self) -> _Prepared:
+        """The columns of :func:`_block`, gathered once."""
+        return _prepare(self)
 
     @property
     def heard(self) -> bool:
@@ -412,34 +418,94 @@ def with_shadowing(readings: Readings, shadowing_db: float) -> Readings:
     return replace(readings, weight=weight, options=opt)
 
 
+@dataclass(frozen=True, eq=False)
+class _Bins:
+    """The columns of a set of bins that the model needs for every candidate point,
+    gathered once (per :class:`Readings` for the received and the censored bins):
+    positions, the variance that does not depend on the point, the pose jitter's
+    coefficient and, for directional bins, the boresight, the scatter inside the bin and
+    the heading jitter's row in the variance table."""
+
+    x: np.ndarray
+    y: np.ndarray
+    var0: np.ndarray  # receiver noise (of the mean or of one reading) plus shadowing
+    pose2: np.ndarray | None  # (20/ln10 · σ_xy)², None when no bin has pose jitter
+    directional: np.ndarray | None  # which bins are directional; None when none is
+    every_directional: bool
+    cb: np.ndarray
+    sb: np.ndarray
+    sxx: np.ndarray
+    syy: np.ndarray
+    sxy: np.ndarray
+    spread0: np.ndarray  # heading jitter² plus boresight turn, rad² (the swing is added)
+    jitter_row: tuple[np.ndarray, np.ndarray] | None  # variance table row of the jitter
+
+
+def _bins(r: Readings, sel: slice | np.ndarray, averaged: bool) -> _Bins:
+    opt = r.options
+    n2 = r.noise[sel] ** 2
+    noise = n2 / r.count[sel] if averaged else n2
+    pose = r.pose_sigma[sel]
+    directional, yaw = r.directional[sel], r.yaw_sigma[sel]
+    yaw2 = yaw ** 2
+    jitter_row = None
+    if directional.any() and np.any(yaw > 0):
+        jitter_row = _sigma_row(np.sqrt(yaw2))
+    return _Bins(r.xy[sel, 0], r.xy[sel, 1], noise + opt.shadowing_db ** 2,
+                 (_DB20 * pose) ** 2 if np.any(pose > 0) else None,
+                 directional if directional.any() else None, bool(directional.all()),
+                 r.cos_sin[0][sel], r.cos_sin[1][sel], r.spread[sel, 0], r.spread[sel, 1],
+                 r.spread[sel, 2], yaw2 + r.turn_var[sel], jitter_row)
+
+
+def _shape_var(b: _Bins, opt: ModelOptions, px: np.ndarray, py: np.ndarray
+               ) -> tuple[np.ndarray, np.ndarray, bool]:
+    """Mean reading without its level, its variance (rows: the points ``px, py`` as (M, 1)
+    columns; columns: the bins ``b``) and whether the variance depends on the point (else
+    it is a broadcast row)."""
+    dx = px - b.x
+    dy = py - b.y
+    d2 = dx * dx
+    d2 += dy * dy
+    np.maximum(d2, opt.min_distance_m ** 2, out=d2)
+    shape = np.log(d2)
+    shape *= -0.5 * _DB20
+    varies = b.pose2 is not None
+    if varies:
+        var = b.pose2 / d2
+        var += b.var0
+    else:
+        var = np.broadcast_to(b.var0, d2.shape)
+    if b.directional is not None:
+        gain, spread = _lobe(b, opt, dx, dy, d2)
+        if b.every_directional:
+            shape += gain
+        else:
+            shape += np.where(b.directional, gain, 0.0)
+        if spread is not None:
+            if not varies:
+                var = var.copy()
+                varies = True
+            var += spread if b.every_directional else np.where(b.directional, spread, 0.0)
+    return shape, var, varies
+
+
 def shape_and_variance(r: Readings, pts: np.ndarray, idx: np.ndarray | None = None, *,
                        averaged: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """The model's mean reading without its level (dB) and its error variance (dB²), of
     the bins ``idx`` (all by default; columns) for every point (rows) of ``pts`` (M, 2):
     the variance of the bin's mean reading (``averaged``) or of one of its readings."""
-    opt = r.options
-    sel = slice(None) if idx is None else idx
-    xy, count, pose = r.xy[sel], r.count[sel], r.pose_sigma[sel]
-    dx = pts[:, None, 0] - xy[None, :, 0]
-    dy = pts[:, None, 1] - xy[None, :, 1]
-    d2 = np.maximum(dx * dx + dy * dy, opt.min_distance_m ** 2)
-    shape = (-0.5 * _DB20) * np.log(d2)
-    n2 = r.noise[sel] ** 2
-    noise = n2 / count if averaged else n2
-    var = np.broadcast_to(noise + opt.shadowing_db ** 2, d2.shape)
-    if np.any(pose > 0):
-        var = var + (_DB20 * pose) ** 2 / d2
-    directional, yaw = r.directional[sel], r.yaw_sigma[sel]
-    if directional.any():
-        gain, spread = _lobe(r, dx, dy, d2, sel, np.any(yaw > 0))
-        shape = shape + np.where(directional, gain, 0.0)
-        if spread is not None:
-            var = var + np.where(directional, spread, 0.0)
+    b = _bins(r, slice(None) if idx is None else idx, averaged)
+    pts = np.asarray(pts, dtype=float).reshape(-1, 2)
+    shape, var, _ = _shape_var(b, r.options, pts[:, :1], pts[:, 1:])
     return shape, var
 
 
 _TABLE_THETA = 8192  # samples of the pattern over a full turn
 _TABLE_SIGMA = np.r_[0.0, np.geomspace(math.radians(0.05), math.radians(30.0), 40)]
+_SIGMA_STEPS = 1.0 / math.log(_TABLE_SIGMA[2] / _TABLE_SIGMA[1])  # rows per e-fold
+# np.interp's slopes against the row numbers, as it computes them.
+_SIGMA_SLOPES = 1.0 / np.diff(_TABLE_SIGMA)
 
 
 @lru_cache(maxsize=8)
@@ -465,31 +531,80 @@ def _smoothed_pattern(gain_dbi: float, floor_db: float) -> tuple[np.ndarray, np.
 
 def _theta_index(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Column and weight of |θ| in a :func:`_smoothed_pattern` table."""
-    ft = np.abs(theta) * ((_TABLE_THETA // 2) / np.pi)
-    j0 = np.minimum(ft.astype(np.int64), _TABLE_THETA // 2 - 1)
-    return j0, ft - j0
+    ft = np.abs(theta)
+    ft *= (_TABLE_THETA // 2) / np.pi
+    j0 = ft.astype(np.int64)
+    np.minimum(j0, _TABLE_THETA // 2 - 1, out=j0)
+    ft -= j0
+    return j0, ft
 
 
-def _lookup(table: np.ndarray, sigma: np.ndarray, j0: np.ndarray, wt: np.ndarray) -> np.ndarray:
-    """Bilinear lookup of a :func:`_smoothed_pattern` table at spreads ``sigma`` and the
-    columns of :func:`_theta_index`."""
-    fs = np.interp(sigma, _TABLE_SIGMA, np.arange(_TABLE_SIGMA.size))
+def _sigma_index(sigma: np.ndarray) -> np.ndarray:
+    """``np.interp(sigma, _TABLE_SIGMA, arange)``, bit for bit, without its binary
+    search: the geometric rows give the row from a logarithm, checked against the
+    table."""
+    t = _TABLE_SIGMA
+    top = t.size - 1
+    g = np.maximum(sigma, t[1])
+    g *= 1.0 / t[1]
+    np.log(g, out=g)
+    g *= _SIGMA_STEPS
+    g += 1.0
+    k = g.astype(np.intp)
+    k[sigma < t[1]] = 0
+    np.minimum(k, top, out=k)
+    # The logarithm may round across a row: one step back or forth corrects it.
+    k -= t.take(k, mode="clip") > sigma
+    k += t.take(k + 1, mode="clip") <= sigma
+    np.minimum(k, top, out=k)
+    kk = np.minimum(k, top - 1)
+    fs = sigma - t.take(kk, mode="clip")
+    fs *= _SIGMA_SLOPES.take(kk, mode="clip")
+    fs += kk
+    fs[k == top] = float(top)
+    return fs
+
+
+def _sigma_row(sigma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Flat offset of the row below ``sigma`` in a :func:`_smoothed_pattern` table, and
+    the weight of the row above."""
+    fs = _sigma_index(sigma)
     i0 = np.minimum(fs.astype(np.int64), _TABLE_SIGMA.size - 2)
-    ws = fs - i0
+    fs -= i0
+    i0 *= _TABLE_THETA // 2 + 1
+    return i0, fs
+
+
+def _lookup(table: np.ndarray, row: tuple[np.ndarray, np.ndarray], j0: np.ndarray,
+            wt: np.ndarray) -> np.ndarray:
+    """Bilinear lookup of a :func:`_smoothed_pattern` table at the rows of
+    :func:`_sigma_row` and the columns of :func:`_theta_index`."""
+    base, ws = row
     width = table.shape[1]
     flat = table.ravel()
-    at = i0 * width + j0
-    lo = flat.take(at)
-    lo += (flat.take(at + 1) - lo) * wt
-    hi = flat.take(at + width)
-    hi += (flat.take(at + width + 1) - hi) * wt
-    return lo + (hi - lo) * ws
+    at = base + j0
+    lo = flat.take(at, mode="clip")
+    d = flat.take(at + 1, mode="clip")
+    d -= lo
+    d *= wt
+    lo += d
+    at += width
+    hi = flat.take(at, mode="clip")
+    at += 1
+    d = flat.take(at, out=d, mode="clip")
+    d -= hi
+    d *= wt
+    hi += d
+    hi -= lo
+    hi *= ws
+    hi += lo
+    return hi
 
 
-def _lobe(r: Readings, dx: np.ndarray, dy: np.ndarray, d2: np.ndarray, sel: slice | np.ndarray,
-          jitter: bool) -> tuple[np.ndarray, np.ndarray | None]:
-    """The directional gain ``Gr(θ)`` (dBi) a bin's mean reading sees and, when asked,
-    the variance (dB²) the heading jitter adds to it.
+def _lobe(b: _Bins, opt: ModelOptions, dx: np.ndarray, dy: np.ndarray, d2: np.ndarray
+          ) -> tuple[np.ndarray, np.ndarray | None]:
+    """The directional gain ``Gr(θ)`` (dBi) a bin's mean reading sees and, when the bins
+    have heading jitter, the variance (dB²) the jitter adds to it.
 
     Readings are averaged in dB, so the lobe is too: over the spread of θ inside the
     bin (the heading jitter, the turn of the boresight and the line of sight's swing as
@@ -497,59 +612,121 @@ def _lobe(r: Readings, dx: np.ndarray, dy: np.ndarray, d2: np.ndarray, sel: slic
     jittering receiver hears the edge of the lobe; a sensitive receiver's readings
     contradict it by 20 dB and more.
     """
-    opt = r.options
-    cb, sb = r.cos_sin[0][sel], r.cos_sin[1][sel]
     # θ from the dot and cross products with the boresight: no angle wrapping needed.
-    theta = np.arctan2(dy * cb - dx * sb, dx * cb + dy * sb)
-    sxx, syy, sxy = r.spread[sel, 0], r.spread[sel, 1], r.spread[sel, 2]
-    swing = (dy * dy * sxx - 2.0 * dx * dy * sxy + dx * dx * syy) / (d2 * d2)
-    yaw2 = r.yaw_sigma[sel] ** 2
+    theta = np.arctan2(dy * b.cb - dx * b.sb, dx * b.cb + dy * b.sb)
+    swing = dy * dy * b.sxx - 2.0 * dx * dy * b.sxy + dx * dx * b.syy
+    swing /= d2 * d2
+    swing += b.spread0
+    np.sqrt(swing, out=swing)
     mean_t, var_t = _smoothed_pattern(float(opt.gain_dbi), float(opt.pattern_floor_db))
     j0, wt = _theta_index(theta)
-    gain = _lookup(mean_t, np.sqrt(yaw2 + r.turn_var[sel] + swing), j0, wt)
-    if not jitter:
+    gain = _lookup(mean_t, _sigma_row(swing), j0, wt)
+    if b.jitter_row is None:
         return gain, None
     # The jitter is random per reading; the turn and the swing are known, so only the
     # jitter spreads the bin's mean reading.
-    return gain, _lookup(var_t, np.broadcast_to(np.sqrt(yaw2), theta.shape), j0, wt)
+    return gain, _lookup(var_t, b.jitter_row, j0, wt)
+
+
+@dataclass(frozen=True, eq=False)
+class _Prepared:
+    """What :func:`_block` needs of the readings, gathered once per :class:`Readings`."""
+
+    got: _Bins
+    miss: _Bins | None
+    onehot: np.ndarray  # (G, L) one-hot levels of the received bins
+    got_level: np.ndarray
+    miss_level: np.ndarray
+    hot: np.ndarray  # (Q, L) one-hot levels of the censored bins
+    w: np.ndarray
+    value: np.ndarray
+    sens: np.ndarray
+    q: np.ndarray
+    wc: np.ndarray
+
+
+def _prepare(r: Readings) -> _Prepared:
+    got, miss, onehot, hot = r._columns
+    return _Prepared(_bins(r, got, True), _bins(r, miss, False) if miss.size else None,
+                     onehot, r.level[got], r.level[miss], hot, r.weight[got], r.value[got],
+                     r.sensitivity[miss], r.dropout[miss], r.weight[miss] * r.count[miss])
+
+
+def _by_bin(level: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """Each bin's level for every point: (M, L) levels to (M, bins), or a broadcast
+    column when there is one level."""
+    return level if level.shape[1] == 1 else level[:, idx]
 
 
 def _block(r: Readings, pts: np.ndarray) -> np.ndarray:
-    """Log-likelihood of the points ``pts`` (module notes)."""
-    got, miss, onehot, hot = r._columns
-    shape, var = shape_and_variance(r, pts, got)
-    w = r.weight[got]
-    a = w / var
-    resid0 = r.value[got] - shape
-    den = a @ onehot
-    level = ((a * resid0) @ onehot) / np.where(den > 0, den, 1.0)
-    res = resid0 - level @ onehot.T
-    ll = -0.5 * np.sum(a * res * res, axis=1)
-    if var.strides[0] != 0:  # the variance depends on the point (pose jitter terms)
-        ll -= 0.5 * np.sum(w * np.log(var), axis=1)
-    if miss.size:
-        shape_m, var_m = shape_and_variance(r, pts, miss, averaged=False)
-        sd = np.sqrt(var_m)
-        q = r.dropout[miss]
-        wc = r.weight[miss] * r.count[miss]
+    """Log-likelihood of the points ``pts`` (module notes).
+
+    The arithmetic works in place on (points, bins) arrays: it is bound by memory
+    traffic, not by the operations."""
+    c = r._prepared
+    px, py = pts[:, :1], pts[:, 1:]
+    shape, var, varies = _shape_var(c.got, r.options, px, py)
+    w = c.w
+    # A variance the same for every point gives one row of weights.
+    a = w / (var if varies else var[:1])
+    resid0 = np.subtract(c.value, shape, out=shape)
+    den = a @ c.onehot
+    level = ((a * resid0) @ c.onehot) / np.where(den > 0, den, 1.0)
+    res = resid0 - _by_bin(level, c.got_level)
+    if c.miss is not None:
+        shape_m, var_m, _ = _shape_var(c.miss, r.options, px, py)
+        sd = np.sqrt(var_m, out=var_m if var_m.flags.writeable else None)
+        q, p = c.q, 1.0 - c.q
         for _ in range(_NEWTON):
             # Newton steps of the level on the whole likelihood, silence included: the
             # received readings alone put it too high when few clear the sensitivity.
-            z = (r.sensitivity[miss] - level @ hot.T - shape_m) / sd
-            phi = np.exp(-0.5 * z * z) / math.sqrt(2.0 * math.pi)
-            pm = q + (1.0 - q) * ndtr(z)
-            g1 = (1.0 - q) * phi / (sd * pm)  # -d log pm / dL
-            h1 = g1 * (g1 + z / sd)  # -d² log pm / dL², >= 0
-            grad = (a * (res)) @ onehot - (wc * g1) @ hot
-            hess = den + (wc * np.maximum(h1, 0.0)) @ hot
+            z = _standard_gap(c, level, shape_m, sd)
+            phi = z * -0.5
+            phi *= z
+            np.exp(phi, out=phi)
+            phi /= math.sqrt(2.0 * math.pi)
+            pm = ndtr(z)
+            pm *= p
+            pm += q
+            g1 = np.multiply(phi, p, out=phi)
+            pm *= sd
+            g1 /= pm  # -d log pm / dL
+            h1 = np.divide(z, sd, out=pm)
+            h1 += g1
+            h1 *= g1  # -d² log pm / dL², >= 0
+            ar = a * res
+            g1 *= c.wc
+            grad = ar @ c.onehot - g1 @ c.hot
+            np.maximum(h1, 0.0, out=h1)
+            h1 *= c.wc
+            hess = den + h1 @ c.hot
             level = level + grad / np.where(hess > 0, hess, 1.0)
-            res = resid0 - level @ onehot.T
-        z = (r.sensitivity[miss] - level @ hot.T - shape_m) / sd
-        ll = -0.5 * np.sum(a * res * res, axis=1)
-        if var.strides[0] != 0:
-            ll -= 0.5 * np.sum(w * np.log(var), axis=1)
-        ll += np.sum(wc * np.log(q + (1.0 - q) * ndtr(z)), axis=1)
+            res = np.subtract(resid0, _by_bin(level, c.got_level), out=res)
+        z = _standard_gap(c, level, shape_m, sd)
+    ar = a * res
+    ar *= res
+    ll = -0.5 * np.sum(ar, axis=1)
+    if varies:  # the variance depends on the point (pose jitter terms)
+        lv = np.log(var, out=var)
+        lv *= w
+        ll -= 0.5 * np.sum(lv, axis=1)
+    if c.miss is not None:
+        pm = ndtr(z, out=z)
+        pm *= p
+        pm += q
+        np.log(pm, out=pm)
+        pm *= c.wc
+        ll += np.sum(pm, axis=1)
     return ll
+
+
+def _standard_gap(c: _Prepared, level: np.ndarray, shape_m: np.ndarray, sd: np.ndarray
+                  ) -> np.ndarray:
+    """``(S − L − shape)/σ`` of every censored bin for every point."""
+    z = np.subtract(c.sens, _by_bin(level, c.miss_level))
+    z -= shape_m
+    z /= sd
+    return z
 
 
 def log_likelihood(readings: Readings, points: np.ndarray) -> np.ndarray:
@@ -573,6 +750,8 @@ def log_likelihood(readings: Readings, points: np.ndarray) -> np.ndarray:
     if not readings.heard:
         return np.zeros(pts.shape[0])
     out = np.empty(pts.shape[0])
-    for a in range(0, pts.shape[0], _CHUNK):
-        out[a:a + _CHUNK] = _block(readings, pts[a:a + _CHUNK])
+    # Blocks small enough for their temporaries to stay in the cache.
+    step = max(8, _BLOCK_CELLS // max(len(readings), 1))
+    for a in range(0, pts.shape[0], step):
+        out[a:a + step] = _block(readings, pts[a:a + step])
     return out
