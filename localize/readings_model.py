@@ -59,10 +59,10 @@ _NEIGHBOUR_S = 10.0  # how far in time a missing reading's neighbours may be
 _Q_RANGE = (0.01, 0.9)
 _MISSING_SPAN = 4.0  # a bin of missing readings spans this many bins of received ones
 _NEWTON = 1
-_CHUNK = 1024
+_WEIGHT_CHUNK = 128  # rows of the bin-to-bin correlations per block (cache-sized)
 _BLOCK_CELLS = 32_768  # points × bins of one block of the likelihood
 _MIN_NOISE_SAMPLES = 20
-_MIN_NOISE_DB = 0.01  # a receiver is never taken to be cleaner than this  # candidate points per block of the likelihood (memory, not speed)
+_MIN_NOISE_DB = 0.01  # a receiver is never taken to be cleaner than this
 
 
 @dataclass(frozen=True)
@@ -347,8 +347,8 @@ def _design_weights(xy: np.ndarray, var: np.ndarray, opt: ModelOptions) -> np.nd
         return np.ones(xy.shape[0])
     sd = np.sqrt(var + s2)
     eff = np.ones(xy.shape[0])
-    for a in range(0, xy.shape[0], _CHUNK):
-        blk = slice(a, a + _CHUNK)
+    for a in range(0, xy.shape[0], _WEIGHT_CHUNK):
+        blk = slice(a, a + _WEIGHT_CHUNK)
         r = np.hypot(xy[blk, None, 0] - xy[None, :, 0], xy[blk, None, 1] - xy[None, :, 1])
         rho = s2 * np.exp(-r / opt.shadowing_corr_m) / (sd[blk, None] * sd[None, :])
         eff[blk] = rho.sum(axis=1) - s2 / sd[blk] ** 2 + 1.0
@@ -674,8 +674,8 @@ def _block(r: Readings, pts: np.ndarray) -> np.ndarray:
     level = ((a * resid0) @ c.onehot) / np.where(den > 0, den, 1.0)
     res = resid0 - _by_bin(level, c.got_level)
     if c.miss is not None:
-        shape_m, var_m, _ = _shape_var(c.miss, r.options, px, py)
-        sd = np.sqrt(var_m, out=var_m if var_m.flags.writeable else None)
+        shape_m, var_m, varies_m = _shape_var(c.miss, r.options, px, py)
+        sd = np.sqrt(var_m, out=var_m) if varies_m else np.sqrt(var_m[:1])
         q, p = c.q, 1.0 - c.q
         for _ in range(_NEWTON):
             # Newton steps of the level on the whole likelihood, silence included: the
