@@ -163,8 +163,11 @@ def _to_split(centers: np.ndarray, sizes: np.ndarray, logp: np.ndarray, mass: np
     near = tree.query_ball_point(centers[top], reach, p=np.inf)
     pick = np.zeros(centers.shape[0], dtype=bool)
     pick[top] = True
-    for t, cand in zip(top, near):
-        cand = np.asarray(cand, dtype=int)
+    # Every (top cell, candidate) pair at once: the candidates that touch their top cell.
+    counts = np.fromiter((len(c) for c in near), dtype=np.intp, count=len(near))
+    if counts.sum():
+        cand = np.concatenate([np.asarray(c, dtype=np.intp) for c in near])
+        t = np.repeat(top, counts)
         gap = np.max(np.abs(centers[cand] - centers[t]), axis=1)
         pick[cand[gap <= (sizes[cand] + sizes[t]) / 2.0 * 1.001]] = True
     return np.flatnonzero(pick & (sizes > _MIN_CELL_M))
@@ -192,8 +195,11 @@ def _climb(readings: Readings, starts: np.ndarray, step: float, support: BaseGeo
     pts = starts.copy()
     val = log_likelihood(readings, pts)
     steps = np.full(pts.shape[0], step)
-    for _ in range(_CLIMB_ROUNDS):
-        live = steps >= _CLIMB_STOP_M
+    for left in range(_CLIMB_ROUNDS, 0, -1):
+        # A search that halves its step in every round left and still ends at or above
+        # the stop cannot converge: it is dropped now rather than after its rounds.
+        steps[steps / 2.0 ** left >= _CLIMB_STOP_M] = np.inf
+        live = (steps >= _CLIMB_STOP_M) & np.isfinite(steps)
         if not live.any():
             break
         cand = (pts[live][:, None, :] + off[None] * steps[live][:, None, None]).reshape(-1, 2)
@@ -272,7 +278,8 @@ def _refine(readings: Readings, support: BaseGeometry, seeds: np.ndarray, *, cre
 
 
 _MIN_CORRELATED_DB = 0.25  # below this, correlated residuals are taken as chance
-_CORR_CHUNK = 512
+_CORR_CHUNK = 128  # rows of ρ per block: small blocks stay in the cache
+_CORR_KEEP = 2048  # bins up to which ρ is computed once (at most 32 MB)
 
 
 def _noise_check(readings: Readings, x: float, y: float) -> ModelOptions | None:
@@ -327,21 +334,33 @@ def _correlated_shadowing(xy: np.ndarray, res: np.ndarray, var: np.ndarray, leve
     a[np.arange(res.size), level] = 1.0 / var
     a /= a.sum(axis=0, keepdims=True)
     rho_a = np.zeros((res.size, n_lev))  # Σ_l ρ_il a_l, per level of l
-    for lo in range(0, res.size, _CORR_CHUNK):
-        blk = slice(lo, lo + _CORR_CHUNK)
-        rho_a[blk] = _rho(xy, blk, corr_m) @ a
-    a_rho_a = a.T @ rho_a
-    num = den = 0.0
+    # The blocks of ρ are kept for the second sweep while they are small enough.
+    keep = res.size <= _CORR_KEEP
+    kept = []
     for lo in range(0, res.size, _CORR_CHUNK):
         blk = slice(lo, lo + _CORR_CHUNK)
         rho = _rho(xy, blk, corr_m)
-        rc = (rho - rho_a[blk][:, level] - rho_a[:, level[blk]].T
-              + a_rho_a[level[blk]][:, level])
+        rho_a[blk] = rho @ a
+        if keep:
+            kept.append(rho)
+    a_rho_a = a.T @ rho_a
+    num = den = 0.0
+    for k, lo in enumerate(range(0, res.size, _CORR_CHUNK)):
+        blk = slice(lo, lo + _CORR_CHUNK)
+        rho = kept[k] if keep else _rho(xy, blk, corr_m)
+        if n_lev == 1:  # the same values as the gathers below, as broadcasts
+            rc = rho - rho_a[blk, :1]
+            rc -= rho_a[:, 0]
+            rc += a_rho_a[0, 0]
+        else:
+            rc = (rho - rho_a[blk][:, level] - rho_a[:, level[blk]].T
+                  + a_rho_a[level[blk]][:, level])
         rows = np.arange(rho.shape[0])
         rc[rows, rows + lo] = 0.0  # a bin with itself holds its noise, not the correlation
         w = rc / (var[blk, None] * var[None, :])
         num += float(np.sum(w * res[blk, None] * res[None, :]))
-        den += float(np.sum(w * rc))
+        w *= rc
+        den += float(np.sum(w))
     return math.sqrt(num / den) if den > 0.0 and num > 0.0 else 0.0
 
 
