@@ -503,9 +503,14 @@ def shape_and_variance(r: Readings, pts: np.ndarray, idx: np.ndarray | None = No
 
 _TABLE_THETA = 8192  # samples of the pattern over a full turn
 _TABLE_SIGMA = np.r_[0.0, np.geomspace(math.radians(0.05), math.radians(30.0), 40)]
-_SIGMA_STEPS = 1.0 / math.log(_TABLE_SIGMA[2] / _TABLE_SIGMA[1])  # rows per e-fold
+_TABLE_WIDTH = _TABLE_THETA // 2 + 1  # columns of a pattern table: |θ| from 0 to π
 # np.interp's slopes against the row numbers, as it computes them.
 _SIGMA_SLOPES = 1.0 / np.diff(_TABLE_SIGMA)
+_SIGMA_PADDED = np.r_[_TABLE_SIGMA, np.inf]
+_SIGMA_CELL = 0.5 * float(np.min(np.diff(_TABLE_SIGMA)))  # at most one row edge per cell
+# The row at or below the start of each cell of _SIGMA_CELL (σ beyond the table: the last).
+_SIGMA_GUESS = (np.searchsorted(_TABLE_SIGMA, _SIGMA_CELL * np.arange(
+    int(_TABLE_SIGMA[-1] / _SIGMA_CELL) + 2), side="right") - 1).astype(np.intp)
 
 
 @lru_cache(maxsize=8)
@@ -541,27 +546,21 @@ def _theta_index(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 def _sigma_index(sigma: np.ndarray) -> np.ndarray:
     """``np.interp(sigma, _TABLE_SIGMA, arange)``, bit for bit, without its binary
-    search: the geometric rows give the row from a logarithm, checked against the
-    table."""
-    t = _TABLE_SIGMA
-    top = t.size - 1
-    g = np.maximum(sigma, t[1])
-    g *= 1.0 / t[1]
-    np.log(g, out=g)
-    g *= _SIGMA_STEPS
-    g += 1.0
-    k = g.astype(np.intp)
-    k[sigma < t[1]] = 0
-    np.minimum(k, top, out=k)
-    # The logarithm may round across a row: one step back or forth corrects it.
+    search: a uniform index over σ (cells narrower than any gap between rows) gives the
+    row below σ, checked against the table."""
+    t = _SIGMA_PADDED
+    top = _TABLE_SIGMA.size - 1
+    u = sigma * (1.0 / _SIGMA_CELL)
+    np.minimum(u, _SIGMA_GUESS.size - 1, out=u)
+    k = _SIGMA_GUESS.take(u.astype(np.intp), mode="clip")
+    # The guess may be one row off where σ/cell rounded across a cell's edge.
     k -= t.take(k, mode="clip") > sigma
     k += t.take(k + 1, mode="clip") <= sigma
-    np.minimum(k, top, out=k)
     kk = np.minimum(k, top - 1)
     fs = sigma - t.take(kk, mode="clip")
     fs *= _SIGMA_SLOPES.take(kk, mode="clip")
     fs += kk
-    fs[k == top] = float(top)
+    fs[k >= top] = float(top)
     return fs
 
 
@@ -571,28 +570,37 @@ def _sigma_row(sigma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     fs = _sigma_index(sigma)
     i0 = np.minimum(fs.astype(np.int64), _TABLE_SIGMA.size - 2)
     fs -= i0
-    i0 *= _TABLE_THETA // 2 + 1
+    i0 *= _TABLE_WIDTH
     return i0, fs
 
 
-def _lookup(table: np.ndarray, row: tuple[np.ndarray, np.ndarray], j0: np.ndarray,
-            wt: np.ndarray) -> np.ndarray:
-    """Bilinear lookup of a :func:`_smoothed_pattern` table at the rows of
+@lru_cache(maxsize=8)
+def _stepped_pattern(gain_dbi: float, floor_db: float
+                     ) -> tuple[tuple[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]:
+    """The two :func:`_smoothed_pattern` tables, each flat and with the step from each
+    column to the next (the differences a bilinear lookup takes; 0 past the last)."""
+    out = []
+    for table in _smoothed_pattern(gain_dbi, floor_db):
+        step = np.zeros_like(table)
+        step[:, :-1] = table[:, 1:] - table[:, :-1]
+        out.append((table.ravel(), step.ravel()))
+    return out[0], out[1]
+
+
+def _lookup(table: tuple[np.ndarray, np.ndarray], row: tuple[np.ndarray, np.ndarray],
+            j0: np.ndarray, wt: np.ndarray) -> np.ndarray:
+    """Bilinear lookup of a :func:`_stepped_pattern` table at the rows of
     :func:`_sigma_row` and the columns of :func:`_theta_index`."""
+    flat, step = table
     base, ws = row
-    width = table.shape[1]
-    flat = table.ravel()
     at = base + j0
     lo = flat.take(at, mode="clip")
-    d = flat.take(at + 1, mode="clip")
-    d -= lo
+    d = step.take(at, mode="clip")
     d *= wt
     lo += d
-    at += width
+    at += _TABLE_WIDTH
     hi = flat.take(at, mode="clip")
-    at += 1
-    d = flat.take(at, out=d, mode="clip")
-    d -= hi
+    d = step.take(at, out=d, mode="clip")
     d *= wt
     hi += d
     hi -= lo
@@ -618,7 +626,7 @@ def _lobe(b: _Bins, opt: ModelOptions, dx: np.ndarray, dy: np.ndarray, d2: np.nd
     swing /= d2 * d2
     swing += b.spread0
     np.sqrt(swing, out=swing)
-    mean_t, var_t = _smoothed_pattern(float(opt.gain_dbi), float(opt.pattern_floor_db))
+    mean_t, var_t = _stepped_pattern(float(opt.gain_dbi), float(opt.pattern_floor_db))
     j0, wt = _theta_index(theta)
     gain = _lookup(mean_t, _sigma_row(swing), j0, wt)
     if b.jitter_row is None:
