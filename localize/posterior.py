@@ -138,8 +138,9 @@ def _holding(centers: np.ndarray, sizes: np.ndarray, points: np.ndarray) -> np.n
     """Which cells hold at least one of the points."""
     if points.size == 0 or centers.size == 0:
         return np.zeros(centers.shape[0], dtype=bool)
-    gap = np.max(np.abs(centers[None, :, :] - points[:, None, :]), axis=2)
-    return np.any(gap <= sizes[None, :] / 2.0 * 1.000001, axis=0)
+    # The nearest point in the max-norm is the one a cell holds if it holds any.
+    gap, _ = cKDTree(points).query(centers, k=1, p=np.inf)
+    return gap <= sizes / 2.0 * 1.000001
 
 
 def _masses(logp: np.ndarray, sizes: np.ndarray) -> np.ndarray:
