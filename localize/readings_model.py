@@ -38,7 +38,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
-from functools import cached_property, lru_cache
+from functools import cached_property
 
 import numpy as np
 from scipy.special import ndtr
@@ -47,6 +47,8 @@ from geometry.errors import real_number
 
 from .angles import wrap_angle as wrap
 from .groups import is_omni
+from .bin_shapes import BinColumns, shape_var
+from .lobe_table import sigma_row
 from .logs import RssLog
 
 __all__ = ["ModelOptions", "Readings", "bin_readings", "log_likelihood", "shape_and_variance",
@@ -418,30 +420,8 @@ def with_shadowing(readings: Readings, shadowing_db: float) -> Readings:
     return replace(readings, weight=weight, options=opt)
 
 
-@dataclass(frozen=True, eq=False)
-class _Bins:
-    """The columns of a set of bins that the model needs for every candidate point,
-    gathered once (per :class:`Readings` for the received and the censored bins):
-    positions, the variance that does not depend on the point, the pose jitter's
-    coefficient and, for directional bins, the boresight, the scatter inside the bin and
-    the heading jitter's row in the variance table."""
-
-    x: np.ndarray
-    y: np.ndarray
-    var0: np.ndarray  # receiver noise (of the mean or of one reading) plus shadowing
-    pose2: np.ndarray | None  # (20/ln10 · σ_xy)², None when no bin has pose jitter
-    directional: np.ndarray | None  # which bins are directional; None when none is
-    every_directional: bool
-    cb: np.ndarray
-    sb: np.ndarray
-    sxx: np.ndarray
-    syy: np.ndarray
-    sxy: np.ndarray
-    spread0: np.ndarray  # heading jitter² plus boresight turn, rad² (the swing is added)
-    jitter_row: tuple[np.ndarray, np.ndarray] | None  # variance table row of the jitter
-
-
-def _bins(r: Readings, sel: slice | np.ndarray, averaged: bool) -> _Bins:
+def _bins(r: Readings, sel: slice | np.ndarray, averaged: bool) -> BinColumns:
+    """The columns of the bins ``sel`` the model needs at every point."""
     opt = r.options
     n2 = r.noise[sel] ** 2
     noise = n2 / r.count[sel] if averaged else n2
@@ -450,44 +430,14 @@ def _bins(r: Readings, sel: slice | np.ndarray, averaged: bool) -> _Bins:
     yaw2 = yaw ** 2
     jitter_row = None
     if directional.any() and np.any(yaw > 0):
-        jitter_row = _sigma_row(np.sqrt(yaw2))
-    return _Bins(r.xy[sel, 0], r.xy[sel, 1], noise + opt.shadowing_db ** 2,
-                 (_DB20 * pose) ** 2 if np.any(pose > 0) else None,
-                 directional if directional.any() else None, bool(directional.all()),
-                 r.cos_sin[0][sel], r.cos_sin[1][sel], r.spread[sel, 0], r.spread[sel, 1],
-                 r.spread[sel, 2], yaw2 + r.turn_var[sel], jitter_row)
-
-
-def _shape_var(b: _Bins, opt: ModelOptions, px: np.ndarray, py: np.ndarray
-               ) -> tuple[np.ndarray, np.ndarray, bool]:
-    """Mean reading without its level, its variance (rows: the points ``px, py`` as (M, 1)
-    columns; columns: the bins ``b``) and whether the variance depends on the point (else
-    it is a broadcast row)."""
-    dx = px - b.x
-    dy = py - b.y
-    d2 = dx * dx
-    d2 += dy * dy
-    np.maximum(d2, opt.min_distance_m ** 2, out=d2)
-    shape = np.log(d2)
-    shape *= -0.5 * _DB20
-    varies = b.pose2 is not None
-    if varies:
-        var = b.pose2 / d2
-        var += b.var0
-    else:
-        var = np.broadcast_to(b.var0, d2.shape)
-    if b.directional is not None:
-        gain, spread = _lobe(b, opt, dx, dy, d2)
-        if b.every_directional:
-            shape += gain
-        else:
-            shape += np.where(b.directional, gain, 0.0)
-        if spread is not None:
-            if not varies:
-                var = var.copy()
-                varies = True
-            var += spread if b.every_directional else np.where(b.directional, spread, 0.0)
-    return shape, var, varies
+        jitter_row = sigma_row(np.sqrt(yaw2))
+    return BinColumns(r.xy[sel, 0], r.xy[sel, 1], noise + opt.shadowing_db ** 2,
+                      (_DB20 * pose) ** 2 if np.any(pose > 0) else None,
+                      directional if directional.any() else None, bool(directional.all()),
+                      r.cos_sin[0][sel], r.cos_sin[1][sel], r.spread[sel, 0],
+                      r.spread[sel, 1],
+                      r.spread[sel, 2], yaw2 + r.turn_var[sel], jitter_row,
+                      opt.min_distance_m ** 2, float(opt.gain_dbi), float(opt.pattern_floor_db))
 
 
 def shape_and_variance(r: Readings, pts: np.ndarray, idx: np.ndarray | None = None, *,
@@ -497,151 +447,16 @@ def shape_and_variance(r: Readings, pts: np.ndarray, idx: np.ndarray | None = No
     the variance of the bin's mean reading (``averaged``) or of one of its readings."""
     b = _bins(r, slice(None) if idx is None else idx, averaged)
     pts = np.asarray(pts, dtype=float).reshape(-1, 2)
-    shape, var, _ = _shape_var(b, r.options, pts[:, :1], pts[:, 1:])
+    shape, var, _ = shape_var(b, pts[:, :1], pts[:, 1:])
     return shape, var
-
-
-_TABLE_THETA = 8192  # samples of the pattern over a full turn
-_TABLE_SIGMA = np.r_[0.0, np.geomspace(math.radians(0.05), math.radians(30.0), 40)]
-_TABLE_WIDTH = _TABLE_THETA // 2 + 1  # columns of a pattern table: |θ| from 0 to π
-# np.interp's slopes against the row numbers, as it computes them.
-_SIGMA_SLOPES = 1.0 / np.diff(_TABLE_SIGMA)
-_SIGMA_PADDED = np.r_[_TABLE_SIGMA, np.inf]
-_SIGMA_CELL = 0.5 * float(np.min(np.diff(_TABLE_SIGMA)))  # at most one row edge per cell
-# The row at or below the start of each cell of _SIGMA_CELL (σ beyond the table: the last).
-_SIGMA_GUESS = (np.searchsorted(_TABLE_SIGMA, _SIGMA_CELL * np.arange(
-    int(_TABLE_SIGMA[-1] / _SIGMA_CELL) + 2), side="right") - 1).astype(np.intp)
-
-
-@lru_cache(maxsize=8)
-def _smoothed_pattern(gain_dbi: float, floor_db: float) -> tuple[np.ndarray, np.ndarray]:
-    """The mean (dBi) and variance (dB²) of the directional gain in dB when the angle
-    has a Gaussian spread, tabulated against the spread (``_TABLE_SIGMA``, rows) and
-    |θ| in [0, π] (columns)."""
-    g = 10.0 ** (gain_dbi / 10.0)
-    theta = np.linspace(-np.pi, np.pi, _TABLE_THETA, endpoint=False)
-    db = 10.0 * np.log10(np.maximum(np.sinc(g * theta) ** 2, 10.0 ** (-floor_db / 10.0)) * g)
-    # A Gaussian smoothing on the circle is a product in Fourier space (the angle wraps).
-    k = np.fft.rfftfreq(_TABLE_THETA, d=1.0 / _TABLE_THETA)
-    kernel = np.exp(-0.5 * (_TABLE_SIGMA[:, None] * k[None, :]) ** 2)
-    mean = np.fft.irfft(np.fft.rfft(db)[None, :] * kernel, n=_TABLE_THETA, axis=1)
-    mean2 = np.fft.irfft(np.fft.rfft(db * db)[None, :] * kernel, n=_TABLE_THETA, axis=1)
-    var = np.maximum(mean2 - mean ** 2, 0.0)
-    half = _TABLE_THETA // 2  # θ = 0 onwards; the pattern is even in θ
-    # |θ| = π wraps to -π: the first column again closes the table.
-    mean = np.concatenate([mean[:, half:], mean[:, :1]], axis=1)
-    var = np.concatenate([var[:, half:], var[:, :1]], axis=1)
-    return np.ascontiguousarray(mean), np.ascontiguousarray(var)
-
-
-def _theta_index(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Column and weight of |θ| in a :func:`_smoothed_pattern` table."""
-    ft = np.abs(theta)
-    ft *= (_TABLE_THETA // 2) / np.pi
-    j0 = ft.astype(np.int64)
-    np.minimum(j0, _TABLE_THETA // 2 - 1, out=j0)
-    ft -= j0
-    return j0, ft
-
-
-def _sigma_index(sigma: np.ndarray) -> np.ndarray:
-    """``np.interp(sigma, _TABLE_SIGMA, arange)``, bit for bit, without its binary
-    search: a uniform index over σ (cells narrower than any gap between rows) gives the
-    row below σ, checked against the table."""
-    t = _SIGMA_PADDED
-    top = _TABLE_SIGMA.size - 1
-    u = sigma * (1.0 / _SIGMA_CELL)
-    np.minimum(u, _SIGMA_GUESS.size - 1, out=u)
-    k = _SIGMA_GUESS.take(u.astype(np.intp), mode="clip")
-    # The guess may be one row off where σ/cell rounded across a cell's edge.
-    k -= t.take(k, mode="clip") > sigma
-    k += t.take(k + 1, mode="clip") <= sigma
-    kk = np.minimum(k, top - 1)
-    fs = sigma - t.take(kk, mode="clip")
-    fs *= _SIGMA_SLOPES.take(kk, mode="clip")
-    fs += kk
-    fs[k >= top] = float(top)
-    return fs
-
-
-def _sigma_row(sigma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Flat offset of the row below ``sigma`` in a :func:`_smoothed_pattern` table, and
-    the weight of the row above."""
-    fs = _sigma_index(sigma)
-    i0 = np.minimum(fs.astype(np.int64), _TABLE_SIGMA.size - 2)
-    fs -= i0
-    i0 *= _TABLE_WIDTH
-    return i0, fs
-
-
-@lru_cache(maxsize=8)
-def _stepped_pattern(gain_dbi: float, floor_db: float
-                     ) -> tuple[tuple[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]:
-    """The two :func:`_smoothed_pattern` tables, each flat and with the step from each
-    column to the next (the differences a bilinear lookup takes; 0 past the last)."""
-    out = []
-    for table in _smoothed_pattern(gain_dbi, floor_db):
-        step = np.zeros_like(table)
-        step[:, :-1] = table[:, 1:] - table[:, :-1]
-        out.append((table.ravel(), step.ravel()))
-    return out[0], out[1]
-
-
-def _lookup(table: tuple[np.ndarray, np.ndarray], row: tuple[np.ndarray, np.ndarray],
-            j0: np.ndarray, wt: np.ndarray) -> np.ndarray:
-    """Bilinear lookup of a :func:`_stepped_pattern` table at the rows of
-    :func:`_sigma_row` and the columns of :func:`_theta_index`."""
-    flat, step = table
-    base, ws = row
-    at = base + j0
-    lo = flat.take(at, mode="clip")
-    d = step.take(at, mode="clip")
-    d *= wt
-    lo += d
-    at += _TABLE_WIDTH
-    hi = flat.take(at, mode="clip")
-    d = step.take(at, out=d, mode="clip")
-    d *= wt
-    hi += d
-    hi -= lo
-    hi *= ws
-    hi += lo
-    return hi
-
-
-def _lobe(b: _Bins, opt: ModelOptions, dx: np.ndarray, dy: np.ndarray, d2: np.ndarray
-          ) -> tuple[np.ndarray, np.ndarray | None]:
-    """The directional gain ``Gr(θ)`` (dBi) a bin's mean reading sees and, when the bins
-    have heading jitter, the variance (dB²) the jitter adds to it.
-
-    Readings are averaged in dB, so the lobe is too: over the spread of θ inside the
-    bin (the heading jitter, the turn of the boresight and the line of sight's swing as
-    the robot crosses the bin).  A pointwise lobe puts sharp nulls where a turning,
-    jittering receiver hears the edge of the lobe; a sensitive receiver's readings
-    contradict it by 20 dB and more.
-    """
-    # θ from the dot and cross products with the boresight: no angle wrapping needed.
-    theta = np.arctan2(dy * b.cb - dx * b.sb, dx * b.cb + dy * b.sb)
-    swing = dy * dy * b.sxx - 2.0 * dx * dy * b.sxy + dx * dx * b.syy
-    swing /= d2 * d2
-    swing += b.spread0
-    np.sqrt(swing, out=swing)
-    mean_t, var_t = _stepped_pattern(float(opt.gain_dbi), float(opt.pattern_floor_db))
-    j0, wt = _theta_index(theta)
-    gain = _lookup(mean_t, _sigma_row(swing), j0, wt)
-    if b.jitter_row is None:
-        return gain, None
-    # The jitter is random per reading; the turn and the swing are known, so only the
-    # jitter spreads the bin's mean reading.
-    return gain, _lookup(var_t, b.jitter_row, j0, wt)
 
 
 @dataclass(frozen=True, eq=False)
 class _Prepared:
     """What :func:`_block` needs of the readings, gathered once per :class:`Readings`."""
 
-    got: _Bins
-    miss: _Bins | None
+    got: BinColumns
+    miss: BinColumns | None
     onehot: np.ndarray  # (G, L) one-hot levels of the received bins
     got_level: np.ndarray
     miss_level: np.ndarray
@@ -673,7 +488,7 @@ def _block(r: Readings, pts: np.ndarray) -> np.ndarray:
     traffic, not by the operations."""
     c = r._prepared
     px, py = pts[:, :1], pts[:, 1:]
-    shape, var, varies = _shape_var(c.got, r.options, px, py)
+    shape, var, varies = shape_var(c.got, px, py)
     w = c.w
     # A variance the same for every point gives one row of weights.
     a = w / (var if varies else var[:1])
@@ -682,7 +497,7 @@ def _block(r: Readings, pts: np.ndarray) -> np.ndarray:
     level = ((a * resid0) @ c.onehot) / np.where(den > 0, den, 1.0)
     res = resid0 - _by_bin(level, c.got_level)
     if c.miss is not None:
-        shape_m, var_m, varies_m = _shape_var(c.miss, r.options, px, py)
+        shape_m, var_m, varies_m = shape_var(c.miss, px, py)
         sd = np.sqrt(var_m, out=var_m) if varies_m else np.sqrt(var_m[:1])
         q, p = c.q, 1.0 - c.q
         for _ in range(_NEWTON):

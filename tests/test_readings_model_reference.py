@@ -1,4 +1,5 @@
-"""The fast log-likelihood of :mod:`localize.readings_model` against a plain reference.
+"""The fast log-likelihood of :mod:`localize.readings_model` (with
+:mod:`localize.bin_shapes` and :mod:`localize.lobe_table`) against a plain reference.
 
 The library evaluates the likelihood in cache-sized blocks, in place, with the bins'
 point-independent columns gathered once and the lobe table's row found without
@@ -18,9 +19,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.special import ndtr
 
-from localize.readings_model import (_TABLE_SIGMA, _TABLE_THETA, ModelOptions, Readings,
-                                     _sigma_index, _smoothed_pattern, bin_readings,
-                                     log_likelihood, with_shadowing)
+from localize.lobe_table import TABLE_SIGMA, TABLE_THETA, sigma_index, smoothed_pattern
+from localize.readings_model import (ModelOptions, Readings, bin_readings, log_likelihood,
+                                     with_shadowing)
 from test_readings_model import make_log, robot_columns, square_path
 
 _DB20 = 20.0 / math.log(10.0)
@@ -28,8 +29,8 @@ AGREE_TOL = 1e-9  # log-likelihood units, relative to max(1, |ll|)
 
 
 def _ref_lookup(table, sigma, j0, wt):
-    fs = np.interp(sigma, _TABLE_SIGMA, np.arange(_TABLE_SIGMA.size))
-    i0 = np.minimum(fs.astype(np.int64), _TABLE_SIGMA.size - 2)
+    fs = np.interp(sigma, TABLE_SIGMA, np.arange(TABLE_SIGMA.size))
+    i0 = np.minimum(fs.astype(np.int64), TABLE_SIGMA.size - 2)
     ws = fs - i0
     width = table.shape[1]
     flat = table.ravel()
@@ -56,9 +57,9 @@ def _ref_shape_and_variance(r: Readings, pts, sel, averaged=True):
         theta = np.arctan2(dy * cb - dx * sb, dx * cb + dy * sb)
         sxx, syy, sxy = r.spread[sel, 0], r.spread[sel, 1], r.spread[sel, 2]
         swing = (dy * dy * sxx - 2.0 * dx * dy * sxy + dx * dx * syy) / (d2 * d2)
-        mean_t, var_t = _smoothed_pattern(float(opt.gain_dbi), float(opt.pattern_floor_db))
-        ft = np.abs(theta) * ((_TABLE_THETA // 2) / np.pi)
-        j0 = np.minimum(ft.astype(np.int64), _TABLE_THETA // 2 - 1)
+        mean_t, var_t = smoothed_pattern(float(opt.gain_dbi), float(opt.pattern_floor_db))
+        ft = np.abs(theta) * ((TABLE_THETA // 2) / np.pi)
+        j0 = np.minimum(ft.astype(np.int64), TABLE_THETA // 2 - 1)
         wt = ft - j0
         gain = _ref_lookup(mean_t, np.sqrt(yaw ** 2 + r.turn_var[sel] + swing), j0, wt)
         shape = shape + np.where(directional, gain, 0.0)
@@ -149,6 +150,6 @@ def test_the_likelihood_of_a_point_does_not_depend_on_its_block():
 @settings(max_examples=40, deadline=None)
 @given(st.lists(st.floats(0.0, 2.0, allow_nan=False), min_size=1, max_size=50))
 def test_the_sigma_row_is_np_interp_bit_for_bit(values):
-    s = np.asarray(values + list(_TABLE_SIGMA) + list(np.nextafter(_TABLE_SIGMA[1:], 0.0)))
-    assert np.array_equal(_sigma_index(s), np.interp(s, _TABLE_SIGMA,
-                                                     np.arange(_TABLE_SIGMA.size)))
+    s = np.asarray(values + list(TABLE_SIGMA) + list(np.nextafter(TABLE_SIGMA[1:], 0.0)))
+    assert np.array_equal(sigma_index(s), np.interp(s, TABLE_SIGMA,
+                                                     np.arange(TABLE_SIGMA.size)))
