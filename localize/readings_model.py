@@ -38,7 +38,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
-from functools import cached_property, lru_cache
+from functools import cached_property
 
 import numpy as np
 from scipy.special import ndtr
@@ -47,6 +47,8 @@ from geometry.errors import real_number
 
 from .angles import wrap_angle as wrap
 from .groups import is_omni
+from .bin_shapes import BinColumns, shape_var
+from .lobe_table import sigma_row
 from .logs import RssLog
 
 __all__ = ["ModelOptions", "Readings", "bin_readings", "log_likelihood", "shape_and_variance",
@@ -59,9 +61,10 @@ _NEIGHBOUR_S = 10.0  # how far in time a missing reading's neighbours may be
 _Q_RANGE = (0.01, 0.9)
 _MISSING_SPAN = 4.0  # a bin of missing readings spans this many bins of received ones
 _NEWTON = 1
-_CHUNK = 1024
+_WEIGHT_CHUNK = 128  # rows of the bin-to-bin correlations per block (cache-sized)
+_BLOCK_CELLS = 32_768  # points × bins of one block of the likelihood
 _MIN_NOISE_SAMPLES = 20
-_MIN_NOISE_DB = 0.01  # a receiver is never taken to be cleaner than this  # candidate points per block of the likelihood (memory, not speed)
+_MIN_NOISE_DB = 0.01  # a receiver is never taken to be cleaner than this
 
 
 @dataclass(frozen=True)
@@ -191,6 +194,11 @@ class Readings:
         hot_miss = np.zeros((miss.size, self.n_levels))
         hot_miss[np.arange(miss.size), self.level[miss]] = 1.0
         return got, miss, hot_got, hot_miss
+
+    @cached_property
+    def _prepared(self) -> _Prepared:
+        """The columns of :func:`_block`, gathered once."""
+        return _prepare(self)
 
     @property
     def heard(self) -> bool:
@@ -341,8 +349,8 @@ def _design_weights(xy: np.ndarray, var: np.ndarray, opt: ModelOptions) -> np.nd
         return np.ones(xy.shape[0])
     sd = np.sqrt(var + s2)
     eff = np.ones(xy.shape[0])
-    for a in range(0, xy.shape[0], _CHUNK):
-        blk = slice(a, a + _CHUNK)
+    for a in range(0, xy.shape[0], _WEIGHT_CHUNK):
+        blk = slice(a, a + _WEIGHT_CHUNK)
         r = np.hypot(xy[blk, None, 0] - xy[None, :, 0], xy[blk, None, 1] - xy[None, :, 1])
         rho = s2 * np.exp(-r / opt.shadowing_corr_m) / (sd[blk, None] * sd[None, :])
         eff[blk] = rho.sum(axis=1) - s2 / sd[blk] ** 2 + 1.0
@@ -412,144 +420,136 @@ def with_shadowing(readings: Readings, shadowing_db: float) -> Readings:
     return replace(readings, weight=weight, options=opt)
 
 
+def _bins(r: Readings, sel: slice | np.ndarray, averaged: bool) -> BinColumns:
+    """The columns of the bins ``sel`` the model needs at every point."""
+    opt = r.options
+    n2 = r.noise[sel] ** 2
+    noise = n2 / r.count[sel] if averaged else n2
+    pose = r.pose_sigma[sel]
+    directional, yaw = r.directional[sel], r.yaw_sigma[sel]
+    yaw2 = yaw ** 2
+    jitter_row = None
+    if directional.any() and np.any(yaw > 0):
+        jitter_row = sigma_row(np.sqrt(yaw2))
+    return BinColumns(r.xy[sel, 0], r.xy[sel, 1], noise + opt.shadowing_db ** 2,
+                      (_DB20 * pose) ** 2 if np.any(pose > 0) else None,
+                      directional if directional.any() else None, bool(directional.all()),
+                      r.cos_sin[0][sel], r.cos_sin[1][sel], r.spread[sel, 0],
+                      r.spread[sel, 1],
+                      r.spread[sel, 2], yaw2 + r.turn_var[sel], jitter_row,
+                      opt.min_distance_m ** 2, float(opt.gain_dbi), float(opt.pattern_floor_db))
+
+
 def shape_and_variance(r: Readings, pts: np.ndarray, idx: np.ndarray | None = None, *,
                        averaged: bool = True) -> tuple[np.ndarray, np.ndarray]:
     """The model's mean reading without its level (dB) and its error variance (dB²), of
     the bins ``idx`` (all by default; columns) for every point (rows) of ``pts`` (M, 2):
     the variance of the bin's mean reading (``averaged``) or of one of its readings."""
-    opt = r.options
-    sel = slice(None) if idx is None else idx
-    xy, count, pose = r.xy[sel], r.count[sel], r.pose_sigma[sel]
-    dx = pts[:, None, 0] - xy[None, :, 0]
-    dy = pts[:, None, 1] - xy[None, :, 1]
-    d2 = np.maximum(dx * dx + dy * dy, opt.min_distance_m ** 2)
-    shape = (-0.5 * _DB20) * np.log(d2)
-    n2 = r.noise[sel] ** 2
-    noise = n2 / count if averaged else n2
-    var = np.broadcast_to(noise + opt.shadowing_db ** 2, d2.shape)
-    if np.any(pose > 0):
-        var = var + (_DB20 * pose) ** 2 / d2
-    directional, yaw = r.directional[sel], r.yaw_sigma[sel]
-    if directional.any():
-        gain, spread = _lobe(r, dx, dy, d2, sel, np.any(yaw > 0))
-        shape = shape + np.where(directional, gain, 0.0)
-        if spread is not None:
-            var = var + np.where(directional, spread, 0.0)
+    b = _bins(r, slice(None) if idx is None else idx, averaged)
+    pts = np.asarray(pts, dtype=float).reshape(-1, 2)
+    shape, var, _ = shape_var(b, pts[:, :1], pts[:, 1:])
     return shape, var
 
 
-_TABLE_THETA = 8192  # samples of the pattern over a full turn
-_TABLE_SIGMA = np.r_[0.0, np.geomspace(math.radians(0.05), math.radians(30.0), 40)]
+@dataclass(frozen=True, eq=False)
+class _Prepared:
+    """What :func:`_block` needs of the readings, gathered once per :class:`Readings`."""
+
+    got: BinColumns
+    miss: BinColumns | None
+    onehot: np.ndarray  # (G, L) one-hot levels of the received bins
+    got_level: np.ndarray
+    miss_level: np.ndarray
+    hot: np.ndarray  # (Q, L) one-hot levels of the censored bins
+    w: np.ndarray
+    value: np.ndarray
+    sens: np.ndarray
+    q: np.ndarray
+    wc: np.ndarray
 
 
-@lru_cache(maxsize=8)
-def _smoothed_pattern(gain_dbi: float, floor_db: float) -> tuple[np.ndarray, np.ndarray]:
-    """The mean (dBi) and variance (dB²) of the directional gain in dB when the angle
-    has a Gaussian spread, tabulated against the spread (``_TABLE_SIGMA``, rows) and
-    |θ| in [0, π] (columns)."""
-    g = 10.0 ** (gain_dbi / 10.0)
-    theta = np.linspace(-np.pi, np.pi, _TABLE_THETA, endpoint=False)
-    db = 10.0 * np.log10(np.maximum(np.sinc(g * theta) ** 2, 10.0 ** (-floor_db / 10.0)) * g)
-    # A Gaussian smoothing on the circle is a product in Fourier space (the angle wraps).
-    k = np.fft.rfftfreq(_TABLE_THETA, d=1.0 / _TABLE_THETA)
-    kernel = np.exp(-0.5 * (_TABLE_SIGMA[:, None] * k[None, :]) ** 2)
-    mean = np.fft.irfft(np.fft.rfft(db)[None, :] * kernel, n=_TABLE_THETA, axis=1)
-    mean2 = np.fft.irfft(np.fft.rfft(db * db)[None, :] * kernel, n=_TABLE_THETA, axis=1)
-    var = np.maximum(mean2 - mean ** 2, 0.0)
-    half = _TABLE_THETA // 2  # θ = 0 onwards; the pattern is even in θ
-    # |θ| = π wraps to -π: the first column again closes the table.
-    mean = np.concatenate([mean[:, half:], mean[:, :1]], axis=1)
-    var = np.concatenate([var[:, half:], var[:, :1]], axis=1)
-    return np.ascontiguousarray(mean), np.ascontiguousarray(var)
+def _prepare(r: Readings) -> _Prepared:
+    got, miss, onehot, hot = r._columns
+    return _Prepared(_bins(r, got, True), _bins(r, miss, False) if miss.size else None,
+                     onehot, r.level[got], r.level[miss], hot, r.weight[got], r.value[got],
+                     r.sensitivity[miss], r.dropout[miss], r.weight[miss] * r.count[miss])
 
 
-def _theta_index(theta: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Column and weight of |θ| in a :func:`_smoothed_pattern` table."""
-    ft = np.abs(theta) * ((_TABLE_THETA // 2) / np.pi)
-    j0 = np.minimum(ft.astype(np.int64), _TABLE_THETA // 2 - 1)
-    return j0, ft - j0
-
-
-def _lookup(table: np.ndarray, sigma: np.ndarray, j0: np.ndarray, wt: np.ndarray) -> np.ndarray:
-    """Bilinear lookup of a :func:`_smoothed_pattern` table at spreads ``sigma`` and the
-    columns of :func:`_theta_index`."""
-    fs = np.interp(sigma, _TABLE_SIGMA, np.arange(_TABLE_SIGMA.size))
-    i0 = np.minimum(fs.astype(np.int64), _TABLE_SIGMA.size - 2)
-    ws = fs - i0
-    width = table.shape[1]
-    flat = table.ravel()
-    at = i0 * width + j0
-    lo = flat.take(at)
-    lo += (flat.take(at + 1) - lo) * wt
-    hi = flat.take(at + width)
-    hi += (flat.take(at + width + 1) - hi) * wt
-    return lo + (hi - lo) * ws
-
-
-def _lobe(r: Readings, dx: np.ndarray, dy: np.ndarray, d2: np.ndarray, sel: slice | np.ndarray,
-          jitter: bool) -> tuple[np.ndarray, np.ndarray | None]:
-    """The directional gain ``Gr(θ)`` (dBi) a bin's mean reading sees and, when asked,
-    the variance (dB²) the heading jitter adds to it.
-
-    Readings are averaged in dB, so the lobe is too: over the spread of θ inside the
-    bin (the heading jitter, the turn of the boresight and the line of sight's swing as
-    the robot crosses the bin).  A pointwise lobe puts sharp nulls where a turning,
-    jittering receiver hears the edge of the lobe; a sensitive receiver's readings
-    contradict it by 20 dB and more.
-    """
-    opt = r.options
-    cb, sb = r.cos_sin[0][sel], r.cos_sin[1][sel]
-    # θ from the dot and cross products with the boresight: no angle wrapping needed.
-    theta = np.arctan2(dy * cb - dx * sb, dx * cb + dy * sb)
-    sxx, syy, sxy = r.spread[sel, 0], r.spread[sel, 1], r.spread[sel, 2]
-    swing = (dy * dy * sxx - 2.0 * dx * dy * sxy + dx * dx * syy) / (d2 * d2)
-    yaw2 = r.yaw_sigma[sel] ** 2
-    mean_t, var_t = _smoothed_pattern(float(opt.gain_dbi), float(opt.pattern_floor_db))
-    j0, wt = _theta_index(theta)
-    gain = _lookup(mean_t, np.sqrt(yaw2 + r.turn_var[sel] + swing), j0, wt)
-    if not jitter:
-        return gain, None
-    # The jitter is random per reading; the turn and the swing are known, so only the
-    # jitter spreads the bin's mean reading.
-    return gain, _lookup(var_t, np.broadcast_to(np.sqrt(yaw2), theta.shape), j0, wt)
+def _by_bin(level: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """Each bin's level for every point: (M, L) levels to (M, bins), or a broadcast
+    column when there is one level."""
+    return level if level.shape[1] == 1 else level[:, idx]
 
 
 def _block(r: Readings, pts: np.ndarray) -> np.ndarray:
-    """Log-likelihood of the points ``pts`` (module notes)."""
-    got, miss, onehot, hot = r._columns
-    shape, var = shape_and_variance(r, pts, got)
-    w = r.weight[got]
-    a = w / var
-    resid0 = r.value[got] - shape
-    den = a @ onehot
-    level = ((a * resid0) @ onehot) / np.where(den > 0, den, 1.0)
-    res = resid0 - level @ onehot.T
-    ll = -0.5 * np.sum(a * res * res, axis=1)
-    if var.strides[0] != 0:  # the variance depends on the point (pose jitter terms)
-        ll -= 0.5 * np.sum(w * np.log(var), axis=1)
-    if miss.size:
-        shape_m, var_m = shape_and_variance(r, pts, miss, averaged=False)
-        sd = np.sqrt(var_m)
-        q = r.dropout[miss]
-        wc = r.weight[miss] * r.count[miss]
+    """Log-likelihood of the points ``pts`` (module notes).
+
+    The arithmetic works in place on (points, bins) arrays: it is bound by memory
+    traffic, not by the operations."""
+    c = r._prepared
+    px, py = pts[:, :1], pts[:, 1:]
+    shape, var, varies = shape_var(c.got, px, py)
+    w = c.w
+    # A variance the same for every point gives one row of weights.
+    a = w / (var if varies else var[:1])
+    resid0 = np.subtract(c.value, shape, out=shape)
+    den = a @ c.onehot
+    level = ((a * resid0) @ c.onehot) / np.where(den > 0, den, 1.0)
+    res = resid0 - _by_bin(level, c.got_level)
+    if c.miss is not None:
+        shape_m, var_m, varies_m = shape_var(c.miss, px, py)
+        sd = np.sqrt(var_m, out=var_m) if varies_m else np.sqrt(var_m[:1])
+        q, p = c.q, 1.0 - c.q
         for _ in range(_NEWTON):
             # Newton steps of the level on the whole likelihood, silence included: the
             # received readings alone put it too high when few clear the sensitivity.
-            z = (r.sensitivity[miss] - level @ hot.T - shape_m) / sd
-            phi = np.exp(-0.5 * z * z) / math.sqrt(2.0 * math.pi)
-            pm = q + (1.0 - q) * ndtr(z)
-            g1 = (1.0 - q) * phi / (sd * pm)  # -d log pm / dL
-            h1 = g1 * (g1 + z / sd)  # -d² log pm / dL², >= 0
-            grad = (a * (res)) @ onehot - (wc * g1) @ hot
-            hess = den + (wc * np.maximum(h1, 0.0)) @ hot
+            z = _standard_gap(c, level, shape_m, sd)
+            phi = z * -0.5
+            phi *= z
+            np.exp(phi, out=phi)
+            phi /= math.sqrt(2.0 * math.pi)
+            pm = ndtr(z)
+            pm *= p
+            pm += q
+            g1 = np.multiply(phi, p, out=phi)
+            pm *= sd
+            g1 /= pm  # -d log pm / dL
+            h1 = np.divide(z, sd, out=pm)
+            h1 += g1
+            h1 *= g1  # -d² log pm / dL², >= 0
+            ar = a * res
+            g1 *= c.wc
+            grad = ar @ c.onehot - g1 @ c.hot
+            np.maximum(h1, 0.0, out=h1)
+            h1 *= c.wc
+            hess = den + h1 @ c.hot
             level = level + grad / np.where(hess > 0, hess, 1.0)
-            res = resid0 - level @ onehot.T
-        z = (r.sensitivity[miss] - level @ hot.T - shape_m) / sd
-        ll = -0.5 * np.sum(a * res * res, axis=1)
-        if var.strides[0] != 0:
-            ll -= 0.5 * np.sum(w * np.log(var), axis=1)
-        ll += np.sum(wc * np.log(q + (1.0 - q) * ndtr(z)), axis=1)
+            res = np.subtract(resid0, _by_bin(level, c.got_level), out=res)
+        z = _standard_gap(c, level, shape_m, sd)
+    ar = a * res
+    ar *= res
+    ll = -0.5 * np.sum(ar, axis=1)
+    if varies:  # the variance depends on the point (pose jitter terms)
+        lv = np.log(var, out=var)
+        lv *= w
+        ll -= 0.5 * np.sum(lv, axis=1)
+    if c.miss is not None:
+        pm = ndtr(z, out=z)
+        pm *= p
+        pm += q
+        np.log(pm, out=pm)
+        pm *= c.wc
+        ll += np.sum(pm, axis=1)
     return ll
+
+
+def _standard_gap(c: _Prepared, level: np.ndarray, shape_m: np.ndarray, sd: np.ndarray
+                  ) -> np.ndarray:
+    """``(S − L − shape)/σ`` of every censored bin for every point."""
+    z = np.subtract(c.sens, _by_bin(level, c.miss_level))
+    z -= shape_m
+    z /= sd
+    return z
 
 
 def log_likelihood(readings: Readings, points: np.ndarray) -> np.ndarray:
@@ -573,6 +573,8 @@ def log_likelihood(readings: Readings, points: np.ndarray) -> np.ndarray:
     if not readings.heard:
         return np.zeros(pts.shape[0])
     out = np.empty(pts.shape[0])
-    for a in range(0, pts.shape[0], _CHUNK):
-        out[a:a + _CHUNK] = _block(readings, pts[a:a + _CHUNK])
+    # Blocks small enough for their temporaries to stay in the cache.
+    step = max(8, _BLOCK_CELLS // max(len(readings), 1))
+    for a in range(0, pts.shape[0], step):
+        out[a:a + step] = _block(readings, pts[a:a + step])
     return out
