@@ -5,6 +5,7 @@ same metrics as :class:`objectives.PatrolObjective`, by Green's theorem in numpy
 of GEOS overlays.  Its parts, one concept each:
 
 - :mod:`~objectives.fast.boundary`: ∂M as segments, and point-in-M;
+- :mod:`~objectives.fast.masks`: sets of rectangles as bit masks of int64 words;
 - :mod:`~objectives.fast.classes`: the rectangles' direction classes and the
   triangulability tables;
 - :mod:`~objectives.fast.arrangement`: the areas of T, E_r and ∪E_r;

@@ -16,12 +16,10 @@ import shapely
 from .boundary import FreeBoundary
 from .classes import DirectionClasses
 from .green import segment_integral
+from .masks import RectMasks
 
 __all__ = ["Arrangement", "rectangles"]
 
-# Bit 62 of a rectangle mask marks "on M's boundary", above every rectangle's bit
-# (classes.MAX_RECTS = 62).
-ONMAP = np.int64(1 << 62)
 # Corner k -> corner k + 1 around a rectangle.
 _NEXT = [1, 2, 3, 0]
 _TREE_SEGMENTS = 64  # outlines longer than this are searched through an R-tree
@@ -68,10 +66,12 @@ class _Sides:
 class _Events:
     """The cut points of every curve: where a rectangle's membership toggles, or ∂M cuts.
 
-    Curve ``g`` of candidate s is ``s·C + c``; an event is (g, t, toggled bits).
+    Curve ``g`` of candidate s is ``s·C + c``; an event is (g, t, toggled bits), the
+    toggles (W, n) rectangle masks (:class:`~objectives.fast.masks.RectMasks`).
     """
 
-    def __init__(self) -> None:
+    def __init__(self, masks: RectMasks) -> None:
+        self.masks = masks
         self.g: list[np.ndarray] = []
         self.t: list[np.ndarray] = []
         self.tog: list[np.ndarray] = []
@@ -84,7 +84,7 @@ class _Events:
         lo = np.maximum(enter, 0.0)
         hi = np.minimum(leave, 1.0)
         ok = lo < hi
-        g, lo, hi, tog = g[ok], lo[ok], hi[ok], tog[ok]
+        g, lo, hi, tog = g[ok], lo[ok], hi[ok], np.compress(ok, tog, axis=1)
         self.g.extend((g, g))
         self.t.extend((lo, hi))
         self.tog.extend((tog, tog))
@@ -93,7 +93,7 @@ class _Events:
         """Points where a curve is cut without a membership change."""
         self.g.append(g)
         self.t.append(t)
-        self.tog.append(np.zeros(len(g), dtype=np.int64))
+        self.tog.append(self.masks.zeros(len(g)))
 
     def pieces(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Curve id, ends t1 < t2 and containing rectangle set of every piece.
@@ -105,12 +105,12 @@ class _Events:
         """
         G = np.concatenate(self.g)
         Tt = np.concatenate(self.t)
-        TOG = np.concatenate(self.tog)
+        TOG = np.concatenate(self.tog, axis=1)
         order = np.argsort(G + 0.5 * Tt)
-        G, Tt, TOG = G[order], Tt[order], TOG[order]
-        X = np.bitwise_xor.accumulate(TOG)
-        pk = np.flatnonzero((G[1:] == G[:-1]) & (X[:-1] != 0))
-        return G[pk], Tt[pk], Tt[pk + 1], X[pk]
+        G, Tt, TOG = G[order], Tt[order], np.take(TOG, order, axis=1)
+        X = np.bitwise_xor.accumulate(TOG, axis=1)
+        pk = np.flatnonzero((G[1:] == G[:-1]) & self.masks.nonempty(X[:, :-1]))
+        return G[pk], Tt[pk], Tt[pk + 1], np.take(X, pk, axis=1)
 
 
 class Arrangement:
@@ -139,7 +139,9 @@ class Arrangement:
        that rectangle's membership changes along the segment.  Rectangle sides are also
        cut where they cross ∂M.
     2. The interval ends form one sorted event list; a prefix XOR of the toggles gives
-       each piece's set of containing rectangles (:meth:`_Events.pieces`).
+       each piece's set of containing rectangles (:meth:`_Events.pieces`), a bit mask of
+       as many int64 words as the swarm's edges need (:class:`~objectives.fast.masks.RectMasks`:
+       one word up to 62 edges, two up to 125).
     3. A side lying on another rectangle's side or on ∂M (collinear within tol: the
        opposite-edge rectangles of a square share their end lines, a square of edge
        2·S_R shares its centre line, identical patrols share everything) is cut at the
@@ -159,19 +161,21 @@ class Arrangement:
         self.tol = tol
         nr = classes.n_rects
         self.n_rects = nr
+        masks = self.masks = classes.masks
         # Curves: 4 sides per rectangle (CCW, interior on the left), then M's segments.
         self.n_curves = 4 * nr + boundary.n
         c_own = np.full(self.n_curves, -1)
         c_own[:4 * nr] = np.repeat(np.arange(nr), 4)
-        own_bit = np.zeros(self.n_curves, dtype=np.int64)
-        lower = np.zeros(self.n_curves, dtype=np.int64)
+        # (W, C): each curve's own rectangle, and the rectangles below it.
+        own_bit = masks.zeros(self.n_curves)
+        lower = masks.zeros(self.n_curves)
         for c in range(4 * nr):
-            own_bit[c] = np.int64(1) << int(c_own[c])
-            lower[c] = (np.int64(1) << int(c_own[c])) - 1
+            own_bit[:, c] = masks.rect_bits[:, c_own[c]]
+            lower[:, c] = masks.below(c_own[c])
         self._own_bit = own_bit
         self._lower = lower
         self._is_map = c_own < 0
-        self._bit = np.int64(1) << np.arange(nr, dtype=np.int64)
+        self._bit = masks.rect_bits
         # A long outline (a SLAM map's) is searched through an R-tree of its segments'
         # boxes; a short one (the paper's 14 segments) by the dense box test, which is
         # faster there and keeps the paper's plans exactly as they were.
@@ -199,7 +203,7 @@ class Arrangement:
     def areas(self, heading: np.ndarray, corners: Corners) -> dict[str, np.ndarray]:
         """'T_M', 'U_M', 'U' (S,) and 'E' (S, R) of one chunk, from :func:`rectangles`."""
         sides = self._sides(heading, corners)
-        events = _Events()
+        events = _Events(self.masks)
         self._sides_in_rectangles(sides, events)
         pairs = self._map_pairs(sides)
         self._boundary_in_rectangles(sides, events, pairs)
@@ -265,7 +269,7 @@ class Arrangement:
         if fl is not None:
             events.flags.append((g.reshape(-1)[fl[0]], jj.reshape(-1)[fl[0]], fl[1]))
         events.add_intervals(g.reshape(-1), enter.reshape(-1), leave.reshape(-1),
-                             self._bit[jj.reshape(-1)])
+                             np.take(self._bit, jj.reshape(-1), axis=1))
 
     def _boundary_in_rectangles(self, sd: _Sides, events: _Events,
                                 pairs: tuple[np.ndarray, np.ndarray, np.ndarray]) -> None:
@@ -287,7 +291,7 @@ class Arrangement:
         g = s_m * C + 4 * nr + k_m
         if fl is not None:
             events.flags.append((g[fl[0]], j_m[fl[0]], fl[1]))
-        events.add_intervals(g, enter, leave, self._bit[j_m])
+        events.add_intervals(g, enter, leave, np.take(self._bit, j_m, axis=1))
 
     def _sides_across_boundary(self, sd: _Sides, events: _Events,
                                pairs: tuple[np.ndarray, np.ndarray, np.ndarray]) -> None:
@@ -350,7 +354,7 @@ class Arrangement:
             u0 = (wx[col] * ddx + wy[col] * ddy) / l2
             u1 = u0 + (m.d[k_c, 0] * ddx + m.d[k_c, 1] * ddy) / l2
             events.add_intervals(gc, np.minimum(u0, u1), np.maximum(u0, u1),
-                                 np.full(len(gc), ONMAP))
+                                 self.masks.repeat(self.masks.onmap, len(gc)))
 
     def _clip(self, qs: np.ndarray, dqs: np.ndarray, qv: np.ndarray, dqv: np.ndarray,
               hl: np.ndarray) -> tuple[np.ndarray, np.ndarray,
@@ -406,19 +410,21 @@ class Arrangement:
         rectangle's side), and the left and right rectangle masks.
         """
         C = self.n_curves
+        masks = self.masks
         c_of_g = np.tile(np.arange(C), S)
-        own = self._own_bit[c_of_g]
-        left_keep = np.full(S * C, ~ONMAP, dtype=np.int64)
+        left_keep = masks.repeat(~masks.onmap, S * C)
         right_keep = left_keep.copy()
-        flagged = np.zeros(S * C, dtype=np.int64)
+        flagged = masks.zeros(S * C)
         for gg, rect, left_out in flags:
-            np.bitwise_and.at(left_keep, gg[left_out], ~self._bit[rect[left_out]])
-            np.bitwise_and.at(right_keep, gg[~left_out], ~self._bit[rect[~left_out]])
-            np.bitwise_or.at(flagged, gg, self._bit[rect])
-        drop_mask = ONMAP | (flagged & self._lower[c_of_g])
-        keep0 = (base & drop_mask[g]) == 0
-        left = (base & left_keep[g]) | own[g]
-        right = base & right_keep[g]
+            for w in range(masks.words):       # ufunc.at on each word's (contiguous) row
+                bit = self._bit[w]
+                np.bitwise_and.at(left_keep[w], gg[left_out], ~bit[rect[left_out]])
+                np.bitwise_and.at(right_keep[w], gg[~left_out], ~bit[rect[~left_out]])
+                np.bitwise_or.at(flagged[w], gg, bit[rect])
+        drop_mask = masks.onmap | (flagged & np.take(self._lower, c_of_g, axis=1))
+        keep0 = ~masks.nonempty(base & np.take(drop_mask, g, axis=1))
+        left = (base & np.take(left_keep, g, axis=1)) | np.take(self._own_bit, c_of_g[g], axis=1)
+        right = base & np.take(right_keep, g, axis=1)
         return keep0, left, right
 
     # ------------------------------------------------------------------ 4-5. integrate
@@ -434,9 +440,9 @@ class Arrangement:
             flat = tab.reshape(-1)
             off = s_of * stride
             return flat[off + cls_l], flat[off + cls_r]
-        partners = self.classes.partners(direction)
-        return (self.classes.t_loop(cls_l, partners[s_of]),
-                self.classes.t_loop(cls_r, partners[s_of]))
+        reach = self.classes.reach_tables(direction)
+        return (self.classes.t_reach(cls_l, reach, s_of),
+                self.classes.t_reach(cls_r, reach, s_of))
 
     def _integrate(self, sd: _Sides, g: np.ndarray, t1: np.ndarray, t2: np.ndarray,
                    keep0: np.ndarray, left: np.ndarray, right: np.ndarray

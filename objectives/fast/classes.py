@@ -16,13 +16,20 @@ import numpy as np
 from geometry.errors import InputError
 from geometry.observations import ANGLE_TIE_RAD
 
-__all__ = ["DirectionClasses", "MAX_RECTS"]
+from .masks import BITS_PER_WORD, RectMasks
 
-#: Largest number of rectangles a bit mask holds (bit 62 is the arrangement's "on ∂M").
-MAX_RECTS = 62
-# Class tables: a per-candidate table over class subsets up to this many classes; beyond,
-# the triangulability test loops over the classes.
+__all__ = ["DirectionClasses", "MAX_CLASSES"]
+
+#: Most direction classes a swarm may have: a class set is one int64 mask, sign bit unused
+#: (21 triangles or hexagons, 31 squares; the rectangles themselves have no limit).
+MAX_CLASSES = 63
+# Triangulability: a per-candidate table over class subsets up to this many classes;
+# beyond, per-candidate tables over each byte of the class mask.
 _MAX_LUT_CLASSES = 12
+# E bits: one table over class subsets up to this many classes; beyond, one table per
+# window of whole robots' classes, windows of at most _E_WINDOW classes.
+_MAX_E_LUT_CLASSES = 16
+_E_WINDOW = 12
 
 
 def _angular_distance(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -60,6 +67,13 @@ class DirectionClasses:
         is edge k of robot r.
     class_robot, class_edge, class_rep
         (n_classes,) robot of each class, its first edge, and that edge's rectangle.
+    masks
+        The word layout of the rectangle masks (:class:`~objectives.fast.masks.RectMasks`).
+
+    Raises
+    ------
+    InputError
+        More than :data:`MAX_CLASSES` direction classes.
 
     Notes
     -----
@@ -91,9 +105,11 @@ class DirectionClasses:
                 class_robot.append(r)
                 class_edge.append(k)
         self.n_rects = len(rect_robot)
-        if self.n_rects > MAX_RECTS:
+        if len(class_robot) > MAX_CLASSES:
             raise InputError("FastEvaluator", "shapes",
-                             f"at most {MAX_RECTS} patrol edges in total", f"{self.n_rects}")
+                             f"at most {MAX_CLASSES} direction classes in total (a triangle "
+                             "or hexagon has 3, a square 2)", f"{len(class_robot)}")
+        self.masks = RectMasks(self.n_rects)
         self.rect_robot = np.asarray(rect_robot)
         self.rect_class = np.asarray(rect_class)
         self.class_robot = np.asarray(class_robot)
@@ -124,42 +140,58 @@ class DirectionClasses:
     def _setup_tables(self) -> None:
         """Rect-mask byte -> class mask, E bits -> robot rows, class mask -> E bits."""
         nr, nc = self.n_rects, self.n_classes
-        n_bytes = (nr + 7) // 8
+        # (word, shift, table) for every byte of the rectangle masks that holds a rectangle.
         self._cls_bytes = []
         vals = np.arange(256)
-        for byte in range(n_bytes):
-            table = np.zeros(256, dtype=np.int64)
-            for bit in range(8):
-                rect = 8 * byte + bit
-                if rect < nr:
-                    table |= np.where((vals >> bit) & 1, np.int64(1) << int(self.rect_class[rect]),
-                                      np.int64(0))
-            self._cls_bytes.append(table)
+        for word in range(self.masks.words):
+            for shift in range(0, BITS_PER_WORD, 8):
+                table = np.zeros(256, dtype=np.int64)
+                for bit in range(min(8, BITS_PER_WORD - shift)):
+                    rect = BITS_PER_WORD * word + shift + bit
+                    if rect < nr:
+                        table |= np.where((vals >> bit) & 1,
+                                          np.int64(1) << int(self.rect_class[rect]), np.int64(0))
+                if table.any():
+                    self._cls_bytes.append((word, shift, table))
         # E bits -> (R,) 0/1 rows, for the per-robot jumps.
         self._e_bits_table = None
         if self.n_robots <= 16:
             vals = np.arange(1 << self.n_robots)
             self._e_bits_table = ((vals[:, None] >> np.arange(self.n_robots)) & 1).astype(np.int8)
-        # Class mask -> E bits (robot r's bit when two independent classes of r are present).
-        self._e_lut = None
-        if nc <= 16:
-            masks = np.arange(1 << nc, dtype=np.int64)
-            e = np.zeros(1 << nc, dtype=np.int64)
-            for i in range(nc):
-                for j in range(i + 1, nc):
-                    if self._within[i, j]:
-                        both = ((masks >> i) & 1) & ((masks >> j) & 1)
-                        e |= both << int(self.class_robot[i])
-            self._e_lut = e
+        # Class mask -> E bits (robot r's bit when two independent classes of r are present):
+        # one table for few classes, else one per window of whole robots' classes.
+        self._e_lut = self._e_table(0, nc) if nc <= _MAX_E_LUT_CLASSES else None
+        self._e_windows = []
+        first = end = 0
+        for r in range(self.n_robots):
+            own = np.flatnonzero(self.class_robot == r)
+            if own[-1] + 1 - first > _E_WINDOW:
+                self._e_windows.append((first, (1 << (end - first)) - 1, self._e_table(first, end)))
+                first = int(own[0])
+            end = int(own[-1]) + 1
+        self._e_windows.append((first, (1 << (end - first)) - 1, self._e_table(first, end)))
+
+    def _e_table(self, lo: int, hi: int) -> np.ndarray:
+        """E bits of every subset of classes ``lo .. hi − 1`` (whole robots), indexed by
+        the subset's mask shifted down by ``lo``."""
+        masks = np.arange(1 << (hi - lo), dtype=np.int64)
+        e = np.zeros(1 << (hi - lo), dtype=np.int64)
+        for i in range(lo, hi):
+            for j in range(i + 1, hi):
+                if self._within[i, j]:
+                    both = ((masks >> (i - lo)) & 1) & ((masks >> (j - lo)) & 1)
+                    e |= both << int(self.class_robot[i])
+        return e
 
     # ------------------------------------------------------------------ per piece
 
     def of_rects(self, rect_mask: np.ndarray) -> np.ndarray:
-        """Class masks of rectangle masks."""
-        out = self._cls_bytes[0][rect_mask & 255]
-        for byte in range(1, len(self._cls_bytes)):
-            out = out | self._cls_bytes[byte][(rect_mask >> (8 * byte)) & 255]
-        return out
+        """Class masks (P,) of rectangle masks (W, P) (:class:`~objectives.fast.masks.RectMasks`)."""
+        out = None
+        for word, shift, table in self._cls_bytes:
+            part = table[(rect_mask[word] >> shift) & 255]
+            out = part if out is None else out | part
+        return np.zeros(rect_mask.shape[1], dtype=np.int64) if out is None else out
 
     def partners(self, direction: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
         """(S, NC) bit masks of the classes independent of each class; ``direction`` is
@@ -189,24 +221,39 @@ class DirectionClasses:
             tab[:, lo:2 * lo] = tab[:, :lo] | ((sub[None, :] & partners[:, b:b + 1]) != 0)
         return tab
 
-    def t_loop(self, cls: np.ndarray, partners: np.ndarray) -> np.ndarray:
-        """As :meth:`t_table`, class by class: ``partners`` is (P, NC), one row per mask."""
-        out = np.zeros(len(cls), dtype=bool)
-        for b in range(self.n_classes):
-            out |= (((cls >> b) & 1) != 0) & ((cls & partners[:, b]) != 0)
-        return out
+    def reach_tables(self, direction: tuple[np.ndarray, np.ndarray]) -> np.ndarray:
+        """(S, K, 256): for byte k of a class mask, the classes independent of some class
+        in that byte (K = ceil(NC / 8)); the table-free form of :meth:`t_table`."""
+        partners = self.partners(direction)
+        S, nc = partners.shape
+        n_bytes = (nc + 7) // 8
+        reach = np.zeros((S, n_bytes, 256), dtype=np.int64)
+        for b in range(nc):
+            k, bit = divmod(b, 8)
+            lo = 1 << bit
+            reach[:, k, lo:2 * lo] = reach[:, k, :lo] | partners[:, b:b + 1]
+        return reach
+
+    @staticmethod
+    def t_reach(cls: np.ndarray, reach: np.ndarray, s_of: np.ndarray) -> np.ndarray:
+        """Whether each class mask is triangulable, by :meth:`reach_tables` of its
+        candidate ``s_of``: some class of it is independent of another class of it."""
+        n_bytes = reach.shape[1]
+        flat = reach.reshape(-1)
+        base = s_of * (256 * n_bytes)
+        acc = flat[base + (cls & 255)]
+        for k in range(1, n_bytes):
+            acc = acc | flat[base + (256 * k + ((cls >> (8 * k)) & 255))]
+        return (cls & acc) != 0
 
     def e_bits(self, cls: np.ndarray) -> np.ndarray:
         """Robot bit masks: bit r set when two independent classes of robot r are in ``cls``."""
         if self._e_lut is not None:
             return self._e_lut[cls]
-        out = np.zeros(len(cls), dtype=np.int64)
-        nc = self.n_classes
-        for i in range(nc):
-            for j in range(i + 1, nc):
-                if self._within[i, j]:
-                    both = ((cls >> i) & 1) & ((cls >> j) & 1)
-                    out |= both << int(self.class_robot[i])
+        out = None
+        for lo, width, table in self._e_windows:
+            part = table[(cls >> lo) & width]
+            out = part if out is None else out | part
         return out
 
     def robot_jumps(self, e_l: np.ndarray, e_r: np.ndarray) -> np.ndarray:
