@@ -12,7 +12,8 @@ whether every route is feasible (η = 0) and the wall time.  The residual method
 incremental, so one run of the largest count gives every smaller count as its prefix (the
 time of a prefix is when its last phase was done).  ``robots`` times
 :class:`objectives.FastEvaluator` on random candidates for 4, 8 and 16 robots (shapes
-tri, tri, sq, hex repeated).  Results are in ``benchmarks/RESULTS.md`` ("Issue 13: schedules").
+tri, tri, sq, hex repeated), in wall time or, with ``--clock cpu``, in this process's CPU
+time (steadier on a shared machine).  Results are in ``benchmarks/RESULTS.md`` ("Issue 13: schedules").
 """
 
 from __future__ import annotations
@@ -102,12 +103,13 @@ def bench_robots(args: argparse.Namespace) -> None:
         rng = np.random.default_rng(0)
         x = lo[:, None] + (hi - lo)[:, None] * rng.random((len(lo), args.candidates))
         fast(x[:, :16])  # warm up
+        clock = time.process_time if args.clock == "cpu" else time.perf_counter
         best = np.inf
         for _ in range(args.repeat):
-            t0 = time.perf_counter()
+            t0 = clock()
             for k in range(0, x.shape[1], 16):
                 fast(x[:, k:k + 16])
-            best = min(best, (time.perf_counter() - t0) / x.shape[1] * 1e3)
+            best = min(best, (clock() - t0) / x.shape[1] * 1e3)
         print(f"| {n} | {','.join(pattern)} | {edges} | {best:.3f} | {best / n:.3f} |",
               flush=True)
 
@@ -128,6 +130,7 @@ def main() -> None:
     r.add_argument("--map", required=True)
     r.add_argument("--candidates", type=int, default=256)
     r.add_argument("--repeat", type=int, default=3)
+    r.add_argument("--clock", choices=("wall", "cpu"), default="wall")
     a = p.parse_args()
     (bench_schedule if a.what == "schedule" else bench_robots)(a)
 

@@ -68,3 +68,15 @@ def test_sixteen_placed_patrols_match_reference():
     obj = objective_for(HALL, SIXTEEN)
     got = assert_matches(obj, vector_of(obj, patrols)[:, None])
     assert got["eta"][0] == 0.0
+
+
+def test_sixteen_robots_population_equals_single_candidates():
+    # Same values whatever the chunking (the search scores fixed blocks; see
+    # planner.search.BLOCK), and the same bits on a second call.
+    obj = objective_for(PAPER, SIXTEEN)
+    fast = FastEvaluator(obj, chunk=5)
+    x = random_candidates(obj, 6, seed=25)
+    f = fast(x)
+    for k in range(x.shape[1]):
+        assert fast(x[:, k]) == pytest.approx(f[k], abs=1e-12)
+    assert np.array_equal(fast(x.copy()), f)

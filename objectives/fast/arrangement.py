@@ -84,7 +84,8 @@ class _Events:
         lo = np.maximum(enter, 0.0)
         hi = np.minimum(leave, 1.0)
         ok = lo < hi
-        g, lo, hi, tog = g[ok], lo[ok], hi[ok], np.compress(ok, tog, axis=1)
+        g, lo, hi = np.compress(ok, g), np.compress(ok, lo), np.compress(ok, hi)
+        tog = np.compress(ok, tog, axis=1)
         self.g.extend((g, g))
         self.t.extend((lo, hi))
         self.tog.extend((tog, tog))
