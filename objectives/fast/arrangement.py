@@ -423,7 +423,7 @@ class Arrangement:
                 np.bitwise_and.at(right_keep[w], gg[~left_out], ~bit[rect[~left_out]])
                 np.bitwise_or.at(flagged[w], gg, bit[rect])
         drop_mask = masks.onmap | (flagged & np.take(self._lower, c_of_g, axis=1))
-        keep0 = ~masks.nonempty(base & np.take(drop_mask, g, axis=1))
+        keep0 = masks.empty(base & np.take(drop_mask, g, axis=1))
         left = (base & np.take(left_keep, g, axis=1)) | np.take(self._own_bit, c_of_g[g], axis=1)
         right = base & np.take(right_keep, g, axis=1)
         return keep0, left, right

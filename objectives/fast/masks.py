@@ -79,6 +79,12 @@ class RectMasks:
         """(W, n) copies of one (W, 1) mask."""
         return np.repeat(mask, n, axis=1)
 
+    def empty(self, masks: np.ndarray) -> np.ndarray:
+        """(N,) bool: whether each of the (W, N) masks has no bit set."""
+        if self.words == 1:
+            return masks[0] == 0
+        return (masks == 0).all(axis=0)
+
     def nonempty(self, masks: np.ndarray) -> np.ndarray:
         """(N,) bool: whether each of the (W, N) masks has a bit set."""
         if self.words == 1:
