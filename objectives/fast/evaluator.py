@@ -43,6 +43,12 @@ class FastEvaluator:
     grows them (:class:`~objectives.fast.eta.RoutePenalty`), δ in closed form.  The
     values agree with the reference to rounding (the tests hold them to 1e-7).
 
+    Any swarm size up to 63 direction classes (a triangle or hexagon has 3, a square 2:
+    21 hexagons, 31 squares) is computed; the sets of rectangles are bit masks of
+    ``ceil((edges + 1) / 63)`` int64 words (:class:`~objectives.fast.masks.RectMasks`),
+    so 16 robots of the default mix (64 edges) take two words.  More classes raise
+    :class:`~geometry.errors.InputError` (field ``shapes``).
+
     ``supports`` is True for omni sensing.  Directional sensing (parallelograms, turn
     sectors with point-dependent lines) is not implemented: :meth:`areas` raises, and
     :meth:`metrics` and ``__call__`` fall back to the reference evaluator candidate by
