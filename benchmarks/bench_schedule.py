@@ -13,12 +13,22 @@ incremental, so one run of the largest count gives every smaller count as its pr
 time of a prefix is when its last phase was done).  ``robots`` times
 :class:`objectives.FastEvaluator` on random candidates for 4, 8 and 16 robots (shapes
 tri, tri, sq, hex repeated), in wall time or, with ``--clock cpu``, in this process's CPU
-time (steadier on a shared machine).  Results are in ``benchmarks/RESULTS.md`` ("Issue 13: schedules").
+time; ``--baseline ROOT`` also times another checkout's evaluator (e.g. main's, unpacked
+by ``mkdir /tmp/main && git archive main | tar -x -C /tmp/main``) in turn with this one,
+in the same process, so that the ratio between them holds on a shared machine whose load
+makes separate runs incomparable::
+
+    python benchmarks/bench_schedule.py robots --map examples/maps/paper.yaml \\
+        --clock cpu --repeat 10 --baseline /tmp/main
+
+Results are in ``benchmarks/RESULTS.md`` ("Issue 13: schedules").
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
+import sys
 import time
 
 import numpy as np
@@ -85,33 +95,83 @@ def bench_schedule(args: argparse.Namespace) -> None:
             print(_row(name, method, n, list(s.phases), time.perf_counter() - t0), flush=True)
 
 
+_TOOLKIT = ("geometry", "objectives", "planner", "localize", "studies")
+
+
+def _baseline_evaluator(root: str, map_path: str, shapes: tuple[str, ...]) -> object:
+    """The FastEvaluator of another checkout at ``root`` (e.g. a ``git worktree`` of main),
+    loaded beside this one: its modules are imported under the same names, then this
+    checkout's modules are put back, and the baseline's objects keep their own."""
+    ours = {k: m for k, m in sys.modules.items() if k.split(".")[0] in _TOOLKIT}
+    for k in ours:
+        del sys.modules[k]
+    sys.path.insert(0, root)
+    try:
+        geometry = importlib.import_module("geometry")
+        maps = importlib.import_module("geometry.maps")
+        objectives = importlib.import_module("objectives")
+        world, _ = maps.condition_map(geometry.load_map(map_path), speck_size=1.0)
+        objective = objectives.PatrolObjective(world, shapes, geometry.Sensing.default("omni"),
+                                               DEFAULT_WEIGHTS, 0.5)
+        try:
+            return objectives.FastEvaluator(objective)
+        except ValueError as exc:               # the baseline's own InputError
+            return exc
+    finally:
+        sys.path.remove(root)
+        for k in [k for k in sys.modules if k.split(".")[0] in _TOOLKIT]:
+            del sys.modules[k]
+        sys.modules.update(ours)
+
+
+def _ms_per_candidate(evaluators: dict[str, object], x: np.ndarray, args: argparse.Namespace
+                      ) -> dict[str, float]:
+    """Best time per candidate of each evaluator, the evaluators taking turns each repeat
+    (so that a shared machine's load falls on all of them alike)."""
+    clock = time.process_time if args.clock == "cpu" else time.perf_counter
+    best = {name: np.inf for name in evaluators}
+    for name, fast in evaluators.items():
+        fast(x[:, :16])  # warm up
+    for rep in range(args.repeat):
+        turn = list(evaluators.items())
+        for name, fast in (turn if rep % 2 == 0 else turn[::-1]):
+            t0 = clock()
+            for k in range(0, x.shape[1], 16):
+                fast(x[:, k:k + 16])
+            best[name] = min(best[name], (clock() - t0) / x.shape[1] * 1e3)
+    return best
+
+
 def bench_robots(args: argparse.Namespace) -> None:
     world, _ = condition_map(load_map(args.map), speck_size=1.0)
     sensing = Sensing.default("omni")
-    print("| robots | shapes (repeated) | edges | ms per candidate | ms per candidate per robot |")
-    print("|---|---|---|---|---|")
+    extra = " baseline ms per candidate | this / baseline |" if args.baseline else ""
+    print("| robots | shapes (repeated) | edges | ms per candidate | ms per candidate per robot |"
+          + extra)
+    print("|---|---|---|---|---|" + ("---|---|" if args.baseline else ""))
     for n, pattern in ((4, SHAPES), (8, SHAPES), (16, SHAPES), (16, ("tri", "tri", "sq", "tri"))):
         shapes = tuple(pattern[k % 4] for k in range(n))
         edges = sum({"tri": 3, "sq": 4, "hex": 6}[s] for s in shapes)
         objective = PatrolObjective(world, shapes, sensing, DEFAULT_WEIGHTS, 0.5)
         try:
-            fast = FastEvaluator(objective)
+            evaluators = {"this": FastEvaluator(objective)}
         except InputError as exc:
             print(f"| {n} | {','.join(pattern)} | {edges} | refused: {exc} | |", flush=True)
             continue
+        base = _baseline_evaluator(args.baseline, args.map, shapes) if args.baseline else None
+        if base is not None and not isinstance(base, Exception):
+            evaluators["baseline"] = base
         lo, hi = np.array(objective.bounds).T
         rng = np.random.default_rng(0)
         x = lo[:, None] + (hi - lo)[:, None] * rng.random((len(lo), args.candidates))
-        fast(x[:, :16])  # warm up
-        clock = time.process_time if args.clock == "cpu" else time.perf_counter
-        best = np.inf
-        for _ in range(args.repeat):
-            t0 = clock()
-            for k in range(0, x.shape[1], 16):
-                fast(x[:, k:k + 16])
-            best = min(best, (clock() - t0) / x.shape[1] * 1e3)
-        print(f"| {n} | {','.join(pattern)} | {edges} | {best:.3f} | {best / n:.3f} |",
-              flush=True)
+        best = _ms_per_candidate(evaluators, x, args)
+        ms = best["this"]
+        row = f"| {n} | {','.join(pattern)} | {edges} | {ms:.3f} | {ms / n:.3f} |"
+        if "baseline" in best:
+            row += f" {best['baseline']:.3f} | {best['this'] / best['baseline']:.3f} |"
+        elif args.baseline:
+            row += " refused | |"
+        print(row, flush=True)
 
 
 def main() -> None:
@@ -131,6 +191,8 @@ def main() -> None:
     r.add_argument("--candidates", type=int, default=256)
     r.add_argument("--repeat", type=int, default=3)
     r.add_argument("--clock", choices=("wall", "cpu"), default="wall")
+    r.add_argument("--baseline", default=None,
+                   help="another checkout's root, timed in turn with this one")
     a = p.parse_args()
     (bench_schedule if a.what == "schedule" else bench_robots)(a)
 

@@ -94,7 +94,8 @@ def test_table_folds_equal_the_definitions(headings, sets):
         e = 0
         for i in members:
             for j in members:
-                if i < j and layout.class_robot[i] == layout.class_robot[j] and layout._within[i, j]:
+                same = layout.class_robot[i] == layout.class_robot[j]
+                if i < j and same and layout._within[i, j]:
                     e |= 1 << int(layout.class_robot[i])
         assert bool(got_t[k]) == t
         assert int(got_e[k]) == e

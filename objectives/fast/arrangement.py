@@ -84,8 +84,7 @@ class _Events:
         lo = np.maximum(enter, 0.0)
         hi = np.minimum(leave, 1.0)
         ok = lo < hi
-        g, lo, hi = np.compress(ok, g), np.compress(ok, lo), np.compress(ok, hi)
-        tog = np.compress(ok, tog, axis=1)
+        g, lo, hi, tog = g[ok], lo[ok], hi[ok], self.masks.take(tog, ok)
         self.g.extend((g, g))
         self.t.extend((lo, hi))
         self.tog.extend((tog, tog))
@@ -108,10 +107,10 @@ class _Events:
         Tt = np.concatenate(self.t)
         TOG = np.concatenate(self.tog, axis=1)
         order = np.argsort(G + 0.5 * Tt)
-        G, Tt, TOG = G[order], Tt[order], np.take(TOG, order, axis=1)
+        G, Tt, TOG = G[order], Tt[order], self.masks.take(TOG, order)
         X = np.bitwise_xor.accumulate(TOG, axis=1)
         pk = np.flatnonzero((G[1:] == G[:-1]) & self.masks.nonempty(X[:, :-1]))
-        return G[pk], Tt[pk], Tt[pk + 1], np.take(X, pk, axis=1)
+        return G[pk], Tt[pk], Tt[pk + 1], self.masks.take(X, pk)
 
 
 class Arrangement:
@@ -270,7 +269,7 @@ class Arrangement:
         if fl is not None:
             events.flags.append((g.reshape(-1)[fl[0]], jj.reshape(-1)[fl[0]], fl[1]))
         events.add_intervals(g.reshape(-1), enter.reshape(-1), leave.reshape(-1),
-                             np.take(self._bit, jj.reshape(-1), axis=1))
+                             self.masks.take(self._bit, jj.reshape(-1)))
 
     def _boundary_in_rectangles(self, sd: _Sides, events: _Events,
                                 pairs: tuple[np.ndarray, np.ndarray, np.ndarray]) -> None:
@@ -292,7 +291,7 @@ class Arrangement:
         g = s_m * C + 4 * nr + k_m
         if fl is not None:
             events.flags.append((g[fl[0]], j_m[fl[0]], fl[1]))
-        events.add_intervals(g, enter, leave, np.take(self._bit, j_m, axis=1))
+        events.add_intervals(g, enter, leave, self.masks.take(self._bit, j_m))
 
     def _sides_across_boundary(self, sd: _Sides, events: _Events,
                                pairs: tuple[np.ndarray, np.ndarray, np.ndarray]) -> None:
@@ -422,10 +421,10 @@ class Arrangement:
                 np.bitwise_and.at(left_keep[w], gg[left_out], ~bit[rect[left_out]])
                 np.bitwise_and.at(right_keep[w], gg[~left_out], ~bit[rect[~left_out]])
                 np.bitwise_or.at(flagged[w], gg, bit[rect])
-        drop_mask = masks.onmap | (flagged & np.take(self._lower, c_of_g, axis=1))
-        keep0 = masks.empty(base & np.take(drop_mask, g, axis=1))
-        left = (base & np.take(left_keep, g, axis=1)) | np.take(self._own_bit, c_of_g[g], axis=1)
-        right = base & np.take(right_keep, g, axis=1)
+        drop_mask = masks.onmap | (flagged & masks.take(self._lower, c_of_g))
+        keep0 = masks.empty(base & masks.take(drop_mask, g))
+        left = (base & masks.take(left_keep, g)) | masks.take(self._own_bit, c_of_g[g])
+        right = base & masks.take(right_keep, g)
         return keep0, left, right
 
     # ------------------------------------------------------------------ 4-5. integrate

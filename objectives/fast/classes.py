@@ -161,15 +161,17 @@ class DirectionClasses:
         # Class mask -> E bits (robot r's bit when two independent classes of r are present):
         # one table for few classes, else one per window of whole robots' classes.
         self._e_lut = self._e_table(0, nc) if nc <= _MAX_E_LUT_CLASSES else None
-        self._e_windows = []
+        bounds = []
         first = end = 0
         for r in range(self.n_robots):
             own = np.flatnonzero(self.class_robot == r)
             if own[-1] + 1 - first > _E_WINDOW:
-                self._e_windows.append((first, (1 << (end - first)) - 1, self._e_table(first, end)))
+                bounds.append((first, end))
                 first = int(own[0])
             end = int(own[-1]) + 1
-        self._e_windows.append((first, (1 << (end - first)) - 1, self._e_table(first, end)))
+        bounds.append((first, end))
+        # (lowest class, window mask, table) per window.
+        self._e_windows = [(lo, (1 << (hi - lo)) - 1, self._e_table(lo, hi)) for lo, hi in bounds]
 
     def _e_table(self, lo: int, hi: int) -> np.ndarray:
         """E bits of every subset of classes ``lo .. hi − 1`` (whole robots), indexed by
@@ -186,7 +188,8 @@ class DirectionClasses:
     # ------------------------------------------------------------------ per piece
 
     def of_rects(self, rect_mask: np.ndarray) -> np.ndarray:
-        """Class masks (P,) of rectangle masks (W, P) (:class:`~objectives.fast.masks.RectMasks`)."""
+        """Class masks (P,) of rectangle masks (W, P), laid out as
+        :class:`~objectives.fast.masks.RectMasks` lays them out."""
         out = None
         for word, shift, table in self._cls_bytes:
             part = table[(rect_mask[word] >> shift) & 255]

@@ -79,6 +79,16 @@ class RectMasks:
         """(W, n) copies of one (W, 1) mask."""
         return np.repeat(mask, n, axis=1)
 
+    def take(self, masks: np.ndarray, index: np.ndarray) -> np.ndarray:
+        """(W, len(index)) the masks at ``index`` (integers, or a boolean selection)."""
+        # One word: plain indexing of the row, which beats np.take along an axis on the
+        # evaluator's array sizes.
+        if self.words == 1:
+            return masks[0][index][None]
+        if index.dtype == bool:
+            return np.compress(index, masks, axis=1)
+        return np.take(masks, index, axis=1)
+
     def empty(self, masks: np.ndarray) -> np.ndarray:
         """(N,) bool: whether each of the (W, N) masks has no bit set."""
         if self.words == 1:
