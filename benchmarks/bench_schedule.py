@@ -125,11 +125,11 @@ def _baseline_evaluator(root: str, map_path: str, shapes: tuple[str, ...]) -> ob
 
 
 def _ms_per_candidate(evaluators: dict[str, object], x: np.ndarray, args: argparse.Namespace
-                      ) -> dict[str, float]:
-    """Best time per candidate of each evaluator, the evaluators taking turns each repeat
+                      ) -> dict[str, np.ndarray]:
+    """Time per candidate of each evaluator in each repeat, the evaluators taking turns
     (so that a shared machine's load falls on all of them alike)."""
     clock = time.process_time if args.clock == "cpu" else time.perf_counter
-    best = {name: np.inf for name in evaluators}
+    times: dict[str, list[float]] = {name: [] for name in evaluators}
     for name, fast in evaluators.items():
         fast(x[:, :16])  # warm up
     for rep in range(args.repeat):
@@ -138,14 +138,15 @@ def _ms_per_candidate(evaluators: dict[str, object], x: np.ndarray, args: argpar
             t0 = clock()
             for k in range(0, x.shape[1], 16):
                 fast(x[:, k:k + 16])
-            best[name] = min(best[name], (clock() - t0) / x.shape[1] * 1e3)
-    return best
+            times[name].append((clock() - t0) / x.shape[1] * 1e3)
+    return {name: np.array(t) for name, t in times.items()}
 
 
 def bench_robots(args: argparse.Namespace) -> None:
     world, _ = condition_map(load_map(args.map), speck_size=1.0)
     sensing = Sensing.default("omni")
-    extra = " baseline ms per candidate | this / baseline |" if args.baseline else ""
+    extra = (" baseline ms per candidate | this / baseline (median of the repeats' ratios) |"
+             if args.baseline else "")
     print("| robots | shapes (repeated) | edges | ms per candidate | ms per candidate per robot |"
           + extra)
     print("|---|---|---|---|---|" + ("---|---|" if args.baseline else ""))
@@ -164,11 +165,14 @@ def bench_robots(args: argparse.Namespace) -> None:
         lo, hi = np.array(objective.bounds).T
         rng = np.random.default_rng(0)
         x = lo[:, None] + (hi - lo)[:, None] * rng.random((len(lo), args.candidates))
-        best = _ms_per_candidate(evaluators, x, args)
-        ms = best["this"]
+        times = _ms_per_candidate(evaluators, x, args)
+        ms = times["this"].min()
         row = f"| {n} | {','.join(pattern)} | {edges} | {ms:.3f} | {ms / n:.3f} |"
-        if "baseline" in best:
-            row += f" {best['baseline']:.3f} | {best['this'] / best['baseline']:.3f} |"
+        if "baseline" in times:
+            # Paired ratios: a repeat's load falls on both evaluators alike, whereas the
+            # best times may come from different moments of the machine's load.
+            ratio = float(np.median(times["this"] / times["baseline"]))
+            row += f" {times['baseline'].min():.3f} | {ratio:.3f} |"
         elif args.baseline:
             row += " refused | |"
         print(row, flush=True)
