@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 import re
 import sys
 from collections.abc import Callable, Sequence
@@ -36,6 +35,7 @@ from geometry.planfile import load_plan
 from geometry.sensing import parse_shapes
 from planner.design import check_fits, default_maxiter
 
+from .flags import add_pool_flags, parse_workers
 from .investigate.command import FLAGS as INVESTIGATE_FLAGS
 from .investigate.command import add_investigate
 from .paper import (CONFIG_NAMES, FIGURE_NAMES, REPORT_NAME, RESULTS_NAME, Budgets, PaperStudy,
@@ -104,11 +104,6 @@ def _emitter_xy(text: str) -> tuple[float, float]:
             raise InputError("--emitter", axis, "a finite number", describe(p.strip()))
         out.append(v)
     return out[0], out[1]
-
-
-def _workers(text: str | None) -> int:
-    """``--workers``: the CPU count by default."""
-    return (os.cpu_count() or 1) if text is None else parse_int("--workers", text, minimum=1)
 
 
 def _checked_out(text: str) -> Path:
@@ -203,11 +198,7 @@ def _add_paper(sub: Any) -> None:
     p.add_argument("--trials", default="100", help="emitters per scenario (default 100)")
     p.add_argument("--seed", default="0",
                    help="study seed: planner, emitters and log noise (default 0)")
-    p.add_argument("--workers", default=None,
-                   help=f"local processes (default: CPU count, {os.cpu_count()}); unused "
-                        "with --scheduler")
-    p.add_argument("--scheduler", default=None,
-                   help="run the tasks on an existing Dask cluster, e.g. tcp://host:8786")
+    add_pool_flags(p)
     p.add_argument("--out", default="paper-study", help="output folder (default ./paper-study)")
     p.add_argument("--weights", action="append", default=[], metavar="CONFIG=W1,W2,W3,W4",
                    help="weights of one shape configuration, e.g. tri,tri,tri,tri=3,1,1,0.5 "
@@ -244,7 +235,7 @@ def _paper_args(a: argparse.Namespace) -> tuple[PaperStudy, int]:
     """The study and the worker count; the first bad flag in this order is reported."""
     trials = parse_int("--trials", a.trials, minimum=1)
     seed = parse_int("--seed", a.seed, minimum=0)
-    workers = _workers(a.workers)
+    workers = parse_workers(a.workers)
     budgets = Budgets(maxiter_omni=parse_int("--maxiter-omni", a.maxiter_omni, minimum=1),
                       maxiter_directional=parse_int("--maxiter-directional",
                                                     a.maxiter_directional, minimum=1),
@@ -340,11 +331,7 @@ def _add_sweep(sub: Any) -> None:
                    help="DE generations per plan (default: plan-routes' default for the "
                         "antenna)")
     p.add_argument("--popsize", default="64", help="DE candidates per generation (default 64)")
-    p.add_argument("--workers", default=None,
-                   help=f"local processes (default: CPU count, {os.cpu_count()}); unused "
-                        "with --scheduler")
-    p.add_argument("--scheduler", default=None,
-                   help="run the tasks on an existing Dask cluster, e.g. tcp://host:8786")
+    add_pool_flags(p)
     p.add_argument("--out", default="sweep-out", help="output folder (default ./sweep-out)")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
     p.set_defaults(run=_run_sweep)
@@ -367,7 +354,7 @@ def _sweep_spec(a: argparse.Namespace) -> tuple[SweepSpec, int, Path]:
     trials = parse_int("--trials", a.trials, minimum=1)
     popsize = parse_int("--popsize", a.popsize, minimum=5)
     maxiter = None if a.maxiter is None else parse_int("--maxiter", a.maxiter, minimum=1)
-    workers = _workers(a.workers)
+    workers = parse_workers(a.workers)
     if len(weights) * seeds > MAX_WEIGHT_VECTORS:
         raise InputError("--seeds", "", f"at most {MAX_WEIGHT_VECTORS} tasks (weight vectors "
                          "× seeds)", f"{len(weights)} × {seeds}")

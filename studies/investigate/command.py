@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import os
 import sys
 from pathlib import Path
 from typing import Any
@@ -21,6 +20,7 @@ from geometry.errors import InputError
 from geometry.planfile import load_plan
 from planner.design import check_fits
 
+from ..flags import add_pool_flags, parse_workers
 from ..runner import TaskProgress, connect_scheduler
 from ..sim import SimOptions
 from .figure import draw_loops
@@ -76,11 +76,7 @@ def add_investigate(sub: Any) -> None:
                    help="DE candidates per generation (default: the planner's)")
     p.add_argument("--refine", default="casadi", choices=("none", "casadi"),
                    help="refinement of each investigation (default casadi)")
-    p.add_argument("--workers", default=None,
-                   help=f"local processes (default: CPU count, {os.cpu_count()}); unused "
-                        "with --scheduler")
-    p.add_argument("--scheduler", default=None,
-                   help="run the trials on an existing Dask cluster, e.g. tcp://host:8786")
+    add_pool_flags(p, "trials")
     p.add_argument("--figure-loops", default="4", help="loops drawn in loops.png (default 4)")
     p.add_argument("--out", default="investigate-study",
                    help="output folder (default ./investigate-study)")
@@ -104,8 +100,7 @@ def _study(a: argparse.Namespace) -> tuple[InvestigateStudy, int, int, Path]:
     conditions = _conditions(a)
     maxiter = None if a.maxiter is None else parse_int("--maxiter", a.maxiter, minimum=1)
     popsize = None if a.popsize is None else parse_int("--popsize", a.popsize, minimum=5)
-    workers = ((os.cpu_count() or 1) if a.workers is None
-               else parse_int("--workers", a.workers, minimum=1))
+    workers = parse_workers(a.workers)
     loops = parse_int("--figure-loops", a.figure_loops, minimum=0)
     out = Path(a.out)
     if out.exists() and not out.is_dir():
