@@ -35,7 +35,7 @@ from geometry.shapes import patrol_vertices
 
 from .fast.boundary import FreeBoundary
 from .fast.eta import RoutePenalty
-from .objective import VARIABLES_PER_ROBOT, PatrolObjective
+from .objective import VARIABLES_PER_ROBOT, PatrolObjective, population_vertices
 
 __all__ = ["InvestigationObjective", "InvestigationScore", "LineNoise", "line_information",
            "precision"]
@@ -323,17 +323,9 @@ class InvestigationObjective:
         """Decision vector of patrols."""
         return self._inner.encode(patrols)
 
-    def _vertices(self, x: np.ndarray) -> list[np.ndarray]:
-        out = []
-        for r, shape in enumerate(self.shapes):
-            v = x[VARIABLES_PER_ROBOT * r: VARIABLES_PER_ROBOT * (r + 1)]
-            out.append(patrol_vertices(SHAPE_SIDES[shape], np.stack([v[0], v[1]], axis=-1),
-                                       v[2], v[3]))
-        return out
-
     def _population(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Per candidate of ``x`` (D, S): q at every point (S, K), η (S,), f (S,)."""
-        verts = self._vertices(x)
+        verts = population_vertices([SHAPE_SIDES[s] for s in self.shapes], x)
         q = precision(line_information(verts, self.shapes, self.sensing, self.points,
                                        self.noise), self.resolution_m)
         eta = self._penalty(x, verts)

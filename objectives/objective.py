@@ -17,12 +17,23 @@ import numpy as np
 from geometry import Map, Patrol, Sensing
 from geometry.errors import InputError
 from geometry.sensing import SHAPE_SIDES, edge_length_bounds, shape_sides
+from geometry.shapes import patrol_vertices
 
 from .metrics import DEFAULT_CLEARANCE, Metrics, check_rules, check_weights, metrics
 
-__all__ = ["PatrolObjective", "VARIABLES_PER_ROBOT"]
+__all__ = ["PatrolObjective", "VARIABLES_PER_ROBOT", "population_vertices"]
 
 VARIABLES_PER_ROBOT = 4
+
+
+def population_vertices(sides: Sequence[int], x: np.ndarray) -> list[np.ndarray]:
+    """Per robot, the route vertices (S, n, 2) of the candidates ``x`` (D, S), exactly as
+    :attr:`geometry.Patrol.waypoints` computes them; ``sides`` gives each robot's n."""
+    out = []
+    for r, n in enumerate(sides):
+        v = x[VARIABLES_PER_ROBOT * r: VARIABLES_PER_ROBOT * (r + 1)]
+        out.append(patrol_vertices(n, np.stack([v[0], v[1]], axis=-1), v[2], v[3]))
+    return out
 
 
 @dataclass(frozen=True)

@@ -8,10 +8,9 @@ import numpy as np
 
 from geometry.errors import InputError
 from geometry.sensing import SHAPE_SIDES
-from geometry.shapes import patrol_vertices
 
 from ..metrics import _phase_harmonic
-from ..objective import VARIABLES_PER_ROBOT, PatrolObjective
+from ..objective import PatrolObjective, population_vertices
 from .arrangement import Arrangement, rectangles
 from .boundary import FreeBoundary
 from .classes import DirectionClasses
@@ -115,12 +114,8 @@ class FastEvaluator:
         return x, single
 
     def _patrols(self, x: np.ndarray) -> list[np.ndarray]:
-        """Vertices (S, n, 2) per robot, exactly as Patrol.waypoints computes them."""
-        out = []
-        for r, n in enumerate(self.sides):
-            v = x[VARIABLES_PER_ROBOT * r: VARIABLES_PER_ROBOT * (r + 1)]
-            out.append(patrol_vertices(n, np.stack([v[0], v[1]], axis=-1), v[2], v[3]))
-        return out
+        """Vertices (S, n, 2) per robot (:func:`~objectives.objective.population_vertices`)."""
+        return population_vertices(self.sides, x)
 
     # ------------------------------------------------------------------ areas
 
