@@ -15,7 +15,7 @@ from geometry import InputError, Map, Sensing
 from geometry.errors import describe
 from geometry.sensing import MIN_EDGE_LENGTH, SHAPE_SIDES
 from geometry.shapes import circumradius
-from objectives import Metrics, PatrolObjective
+from objectives import PatrolObjective
 
 from .plan import Plan
 from .search import Progress, SearchResult, search_de
@@ -284,7 +284,7 @@ def design(world: Map, shapes: Sequence[str], sensing: Sensing,
             m_final = objective.metrics(x)
     if not (m_final.f <= m_search.f):
         raise RuntimeError("refinement returned a worse exact objective")
-    record = _search_record(options, maxiter, init, found, m_search)
+    record = search_record(options, maxiter, init, found, m_search.f)
     weights = tuple(float(w) for w in weights)
     rules = constraints_record(clearance, separation, clearance_rule)
     search_plan = Plan.from_patrols(world, sensing, weights, m_search,
@@ -301,8 +301,8 @@ def design(world: Map, shapes: Sequence[str], sensing: Sensing,
     return DesignResult(plan, found, m_search.f, m_final.f, status, improved, search_plan)
 
 
-def _search_record(options: DesignOptions, maxiter: int, init: str, found: SearchResult,
-                   m_search: Metrics) -> dict[str, object]:
+def search_record(options: DesignOptions, maxiter: int, init: str, found: SearchResult,
+                  f_search: float) -> dict[str, object]:
     """``plan.yaml``'s ``search`` record of the search alone, keys in file order."""
     return {
         "method": "de",
@@ -312,8 +312,8 @@ def _search_record(options: DesignOptions, maxiter: int, init: str, found: Searc
         "generations": found.nit,
         "candidates": found.nfev,
         "stop": found.message,
-        "f_search": round(m_search.f, 9),
+        "f_search": round(f_search, 9),
         "refine_status": "not run",
         "refine_improved": False,
-        "f_final": round(m_search.f, 9),
+        "f_final": round(f_search, 9),
     }

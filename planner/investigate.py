@@ -26,11 +26,11 @@ from shapely.geometry.base import BaseGeometry
 from geometry import Map, Sensing
 from geometry.errors import InputError, describe
 from geometry.sensing import SHAPE_SIDES, edge_length_bounds
-from objectives import PatrolObjective
+from objectives import Metrics, PatrolObjective
 from objectives.investigation import InvestigationObjective
 
 from .design import (DEFAULT_WEIGHTS, DesignOptions, DesignResult, constraints_record,
-                     separation_for)
+                     search_record, separation_for)
 from .plan import Plan
 from .search import Progress, SearchResult, search_de
 
@@ -365,27 +365,25 @@ def _result(world: Map, sensing: Sensing, objective: InvestigationObjective,
     inner = objective.patrol_objective
     scored = PatrolObjective(world, inner.shapes, sensing, DEFAULT_WEIGHTS, inner.clearance,
                              inner.separation, inner.clearance_rule)
-    record = {"method": "de", "popsize": options.popsize, "maxiter": maxiter,
-              "init": "feasible", "generations": found.nit, "candidates": found.nfev,
-              "stop": found.message, "f_search": round(start.f, 9),
-              "refine_status": "not run", "refine_improved": False,
-              "f_final": round(start.f, 9)}
+    record = search_record(options, maxiter, "feasible", found, start.f)
 
-    def plan_of(xv: np.ndarray, score: Any, search: dict[str, Any]) -> Plan:
+    def plan_of(xv: np.ndarray, metrics: Metrics, score: Any, search: dict[str, Any]) -> Plan:
         investigates = {"estimate": target.record, "source": os.path.basename(target.source),
                         "points": int(len(target.points)),
                         "resolution_m": objective.resolution_m,
                         "expected_precision": round(score.score, 6),
                         "covered": round(score.covered, 6)}
-        return Plan.from_patrols(world, sensing, DEFAULT_WEIGHTS, scored.metrics(xv),
+        return Plan.from_patrols(world, sensing, DEFAULT_WEIGHTS, metrics,
                                  objective.decode(xv), seed=options.seed, search=search,
                                  constraints=rules, investigates=investigates)
 
-    search_plan = plan_of(found.x, start, record)
+    # The usual metrics (GEOS, slow for directional sensing) once per distinct placement.
+    m_search = scored.metrics(found.x)
+    search_plan = plan_of(found.x, m_search, start, record)
     plan = search_plan
     if options.refine == "casadi":
         record = {**record, "method": "de+casadi", "refine_status": status,
                   "refine_improved": improved, "f_final": round(final.f, 9),
                   "refine_maxiter": options.refine_maxiter}
-        plan = plan_of(x, final, record)
+        plan = plan_of(x, scored.metrics(x) if improved else m_search, final, record)
     return DesignResult(plan, found, start.f, final.f, status, improved, search_plan)
