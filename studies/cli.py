@@ -8,7 +8,9 @@ Subcommands:
 - ``paper``: the paper reproduction of ``docs/protocol.md`` (:mod:`studies.paper`);
 - ``sweep``: studies of the objective's weights w1–w4 (:mod:`studies.sweep`);
 - ``investigate``: a Monte Carlo of the closed loop, patrol -> localize -> investigate ->
-  patrol -> fuse (:mod:`studies.investigate`).
+  patrol -> fuse (:mod:`studies.investigate`);
+- ``tune``: an Optuna search of the weights w1–w4, scored as the sweep scores them
+  (:mod:`studies.tune`).
 
 Every argument is checked before any work starts; bad input ends as one stderr line naming
 the argument or file and what was expected, exit status 2, nothing written.  Ctrl-C ends
@@ -27,26 +29,24 @@ from typing import Any
 
 from tqdm import tqdm
 
-from geometry import Sensing, load_map
 from geometry.commandline import cli_errors, make_parser, parse_int, parse_number
 from geometry.errors import InputError, describe
-from geometry.maps import PAPER_MAP
 from geometry.planfile import load_plan
-from geometry.sensing import parse_shapes
-from planner.design import check_fits, default_maxiter
 
-from .flags import add_pool_flags, parse_workers
+from .flags import add_pool_flags, add_problem_flags, parse_budgets, parse_workers, weight_study
 from .investigate.command import FLAGS as INVESTIGATE_FLAGS
 from .investigate.command import add_investigate
+from .tune.command import FLAGS as TUNE_FLAGS
+from .tune.command import add_tune
 from .paper import (CONFIG_NAMES, FIGURE_NAMES, REPORT_NAME, RESULTS_NAME, Budgets, PaperStudy,
                     StageProgress, run_paper_study)
 from .runner import TaskProgress, connect_scheduler
 from .sim import Emitter, SimOptions, simulate_log, write_log
 from .sweep import (CSV_NAME, MAX_WEIGHT_VECTORS, SweepRow, SweepSpec, best_row, format_row,
-                    open_store, parse_grid, run_sweep, sample_weights, stored_rows,
+                    open_store, parse_grid, run_sweep, sample_weights, stored_rows, summarize,
                     write_sweep_csv)
 from .sweep import REPORT_NAME as SWEEP_REPORT_NAME
-from .sweep.report import summarize, write_report
+from .sweep.report import write_report
 
 __all__ = ["FLAGS", "LOCATED", "PROG", "build_parser", "main"]
 
@@ -77,6 +77,7 @@ FLAGS = {
     "run_tasks.workers": "--workers", "connect_scheduler.address": "--scheduler",
     "parse_shapes.shapes": "--shapes", "check_fits.shapes": "--shapes",
     **INVESTIGATE_FLAGS,
+    **TUNE_FLAGS,
 }
 
 #: Error sources whose field is a place inside one flag's value (a part of ``--grid``, the
@@ -309,12 +310,7 @@ def _add_sweep(sub: Any) -> None:
         "Writes OUT/sweep.csv, OUT/sweep.md (+ sweep.png, best/plan.yaml, best/routes.png); "
         "finished tasks go to OUT/tasks.jsonl at once, so a rerun with the same --out "
         "resumes.")
-    p.add_argument("--map", default=None,
-                   help="map file: native YAML, ROS map_server YAML or GeoJSON "
-                        "(default: the paper's map)")
-    p.add_argument("--shapes", default="tri,tri,sq,hex",
-                   help="one patrol shape per robot: tri, sq or hex (default tri,tri,sq,hex)")
-    p.add_argument("--antenna", default="omni", choices=("omni", "directional"))
+    add_problem_flags(p)
     which = p.add_mutually_exclusive_group(required=True)
     which.add_argument("--grid", help='weights on a grid: "w1=start:stop:count,w2=value,..."; '
                        "each of w1..w4 at most once, in [0, 10]; weights not named keep "
@@ -323,14 +319,6 @@ def _add_sweep(sub: Any) -> None:
                        "over [0, 5]^4")
     p.add_argument("--sample-seed", default="0",
                    help="seed of the --samples sequence (default 0)")
-    p.add_argument("--seeds", default="1",
-                   help="seeds 0..K-1 per weight vector; each seeds the design and the "
-                        "emitters (default 1)")
-    p.add_argument("--trials", default="20", help="simulated emitters per task (default 20)")
-    p.add_argument("--maxiter", default=None,
-                   help="DE generations per plan (default: plan-routes' default for the "
-                        "antenna)")
-    p.add_argument("--popsize", default="64", help="DE candidates per generation (default 64)")
     add_pool_flags(p)
     p.add_argument("--out", default="sweep-out", help="output folder (default ./sweep-out)")
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
@@ -350,26 +338,13 @@ def _sweep_weights(a: argparse.Namespace) -> list[tuple[float, float, float, flo
 def _sweep_spec(a: argparse.Namespace) -> tuple[SweepSpec, int, Path]:
     """Check every sweep argument and build the study; (spec, workers, out)."""
     weights = _sweep_weights(a)
-    seeds = parse_int("--seeds", a.seeds, minimum=1)
-    trials = parse_int("--trials", a.trials, minimum=1)
-    popsize = parse_int("--popsize", a.popsize, minimum=5)
-    maxiter = None if a.maxiter is None else parse_int("--maxiter", a.maxiter, minimum=1)
+    budgets = parse_budgets(a)
     workers = parse_workers(a.workers)
-    if len(weights) * seeds > MAX_WEIGHT_VECTORS:
+    if len(weights) * budgets[0] > MAX_WEIGHT_VECTORS:
         raise InputError("--seeds", "", f"at most {MAX_WEIGHT_VECTORS} tasks (weight vectors "
-                         "× seeds)", f"{len(weights)} × {seeds}")
+                         "× seeds)", f"{len(weights)} × {budgets[0]}")
     out = _checked_out(a.out)
-    shapes = parse_shapes(a.shapes)
-    map_path = PAPER_MAP if a.map is None else a.map
-    world = load_map(map_path)
-    sensing = Sensing.default(a.antenna)
-    clearance = 0.5  # plan-routes' default
-    check_fits(shapes, world, sensing, clearance, map_name=str(map_path))
-    spec = SweepSpec(world=world, shapes=shapes, sensing=sensing, weights=tuple(weights),
-                     seeds=tuple(range(seeds)), trials=trials,
-                     maxiter=default_maxiter(sensing) if maxiter is None else maxiter,
-                     popsize=popsize, clearance=clearance)
-    return spec, workers, out
+    return weight_study(a, tuple(weights), budgets), workers, out
 
 
 class _SweepBar:
@@ -427,7 +402,7 @@ def build_parser() -> argparse.ArgumentParser:
     """The ``run-study`` parser (its errors are :class:`InputError`)."""
     p = make_parser(PROG, "Validation studies of patrol plans: RF simulation of RSS logs "
                     "(simulate), the seed paper's reproduction (paper), studies of the "
-                    "objective's weights (sweep) and of the closed investigation loop "
+                    "objective's weights (sweep, tune) and of the closed investigation loop "
                     "(investigate).")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", required=True,
                            parser_class=type(p))
@@ -435,6 +410,7 @@ def build_parser() -> argparse.ArgumentParser:
     _add_paper(sub)
     _add_sweep(sub)
     add_investigate(sub)
+    add_tune(sub)
     return p
 
 

@@ -28,7 +28,7 @@ from geometry import Map
 from geometry.atomic import atomic_write_text
 from geometry.errors import InputError, describe
 
-__all__ = ["ResultStore", "code_digest", "map_fingerprint", "task_key"]
+__all__ = ["ResultStore", "code_digest", "first_difference", "map_fingerprint", "task_key"]
 
 #: The toolkit's packages whose code a study's results depend on.
 _PACKAGES = ("geometry", "objectives", "planner", "localize", "studies")
@@ -71,7 +71,8 @@ def task_key(key: Any) -> str:
     return json.dumps(key, sort_keys=True, separators=(",", ":"))
 
 
-def _first_difference(want: Mapping[str, Any], have: Any) -> str:
+def first_difference(want: Mapping[str, Any], have: Any) -> str:
+    """The first field (by name) where a found header ``have`` differs from ``want``."""
     if not isinstance(have, Mapping):
         return f"a header {describe(have)}"
     for name in sorted(set(want) | set(have)):
@@ -152,7 +153,7 @@ class ResultStore:
         if have != self.header:
             raise InputError(self._source, self.path.name,
                              "results of the same study (same protocol, options and seed)",
-                             _first_difference(self.header, have))
+                             first_difference(self.header, have))
         for number, raw in enumerate(complete[1:], start=2):
             try:
                 record = json.loads(raw)

@@ -20,9 +20,7 @@ import io
 import math
 import warnings
 from collections.abc import Sequence
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -34,10 +32,13 @@ from objectives import Metrics
 from planner.figure import draw_plan
 from planner.plan import Plan, RobotPlan
 
-from .results import row_rank
-from .spec import BEST_DIR, CSV_NAME, FIGURE_NAME, REPORT_NAME, SweepRow, SweepSpec, Weights
+from .results import CRITERION, WeightSummary, row_rank, summarize
+from .spec import BEST_DIR, CSV_NAME, FIGURE_NAME, REPORT_NAME, SweepRow, SweepSpec
 
-__all__ = ["CRITERION", "WeightSummary", "draw_sweep", "summarize", "write_report"]
+__all__ = ["CRITERION", "WeightSummary", "draw_sweep", "summarize", "write_best", "write_report"]
+
+# CRITERION, WeightSummary and summarize live in .results (the ranking, without
+# matplotlib); they stay importable from here.
 
 #: Top weight vectors listed in sweep.md.
 TOP_ROWS = 10
@@ -45,52 +46,6 @@ TOP_ROWS = 10
 #: beyond it (samples) the values are binned.
 MAX_LEVELS = 12
 BINS = 8
-
-CRITERION = (
-    "Weight vectors are ranked on their tasks (all seeds) by, in turn: fewer plans whose "
-    "routes break the clearance (eta > 0); higher success rate (all trials of all seeds); "
-    "lower mean localization error (over the successful trials; a vector without any "
-    "success ranks after those with one); higher tau (the plan's noise-free localizable "
-    "share). f is not used: each weight vector defines its own f, so f values of different "
-    "vectors do not compare. The best plan is the best seed of the best vector by the same "
-    "rules."
-)
-
-
-@dataclass(frozen=True)
-class WeightSummary:
-    """One weight vector over its seeds."""
-
-    weights: Weights
-    seeds: int
-    infeasible: int
-    success_rate: float
-    mean_error_m: float | None
-    tau: float
-    f: float
-
-
-def summarize(rows: Sequence[SweepRow]) -> list[WeightSummary]:
-    """Per weight vector: trials pooled over seeds; best first (see :data:`CRITERION`)."""
-    groups: dict[Weights, list[SweepRow]] = {}
-    for r in rows:
-        groups.setdefault(r.weights, []).append(r)
-    out = []
-    for w, rs in groups.items():
-        trials = sum(r.trials for r in rs)
-        hits = sum(r.successes for r in rs)
-        err_sum = sum(r.mean_error_m * r.successes for r in rs if r.mean_error_m is not None)
-        out.append(WeightSummary(w, len(rs), sum(r.eta > 0 for r in rs), hits / trials,
-                                 err_sum / hits if hits else None,
-                                 float(np.mean([r.tau for r in rs])),
-                                 float(np.mean([r.f for r in rs]))))
-    return sorted(out, key=_summary_rank)
-
-
-def _summary_rank(s: WeightSummary) -> tuple[Any, ...]:
-    err = math.inf if s.mean_error_m is None else s.mean_error_m
-    return (s.infeasible, -s.success_rate, err, -s.tau, s.weights)
-
 
 # --------------------------------------------------------------------------- figure
 
@@ -153,7 +108,9 @@ def draw_sweep(rows: Sequence[SweepRow], path: str | Path, *, dpi: int = 120) ->
 # --------------------------------------------------------------------------- best plan
 
 
-def _write_best(row: SweepRow, folder: Path) -> tuple[Path, Path]:
+def write_best(row: SweepRow, folder: Path) -> tuple[Path, Path]:
+    """Write a task's plan (``plan.yaml``, from the text it stored) and ``routes.png`` into
+    ``folder``."""
     plan_path = atomic_write_text(folder / "plan.yaml", row.plan_yaml)
     pf = load_plan(plan_path)
     robots = tuple(RobotPlan(i, p, o) for i, p, o in
@@ -305,7 +262,7 @@ def write_report(spec: SweepSpec, rows: Sequence[SweepRow], out: str | Path, *,
     best = summaries[0]
     best_task = min((r for r in rows if r.weights == best.weights), key=row_rank)
     written = [draw_sweep(rows, out / FIGURE_NAME)]
-    written += list(_write_best(best_task, out / BEST_DIR))
+    written += list(write_best(best_task, out / BEST_DIR))
     lines = [*_setup_lines(spec, rows, csv_name), *_ranking_lines(summaries),
              *_correlation_lines(rows), *_best_plan_lines(best_task)]
     written.append(atomic_write_text(out / REPORT_NAME, "\n".join(lines)))

@@ -1,19 +1,27 @@
-"""Which task of a sweep is best, and ``sweep.csv``."""
+"""Which task and which weight vector of a sweep is best, and ``sweep.csv``.
+
+The ranking of weight vectors (:func:`summarize`) is also the objective of
+``run-study tune``, which needs it as one number: :func:`summary_score`.
+"""
 
 from __future__ import annotations
 
 import csv
 import io
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from geometry.atomic import atomic_write_text
 
-from .spec import CSV_COLUMNS, SweepRow
+from .spec import CSV_COLUMNS, SweepRow, Weights
 
-__all__ = ["best_row", "format_row", "row_rank", "sweep_csv_text", "write_sweep_csv"]
+__all__ = ["CRITERION", "WeightSummary", "best_row", "format_row", "row_rank", "summarize",
+           "summary_rank", "summary_score", "sweep_csv_text", "write_sweep_csv"]
 
 
 # --------------------------------------------------------------------------- ranking
@@ -41,6 +49,101 @@ def format_row(row: SweepRow) -> str:
     w = ",".join(f"{v:g}" for v in row.weights)
     err = "-" if row.mean_error_m is None else f"{row.mean_error_m:.2f}m"
     return f"w={w} s={row.seed} success={row.success_rate:.0%} err={err}"
+
+
+# --------------------------------------------------------------------------- weight vectors
+
+
+CRITERION = (
+    "Weight vectors are ranked on their tasks (all seeds) by, in turn: fewer plans whose "
+    "routes break the clearance (eta > 0); higher success rate (all trials of all seeds); "
+    "lower mean localization error (over the successful trials; a vector without any "
+    "success ranks after those with one); higher tau (the plan's noise-free localizable "
+    "share). f is not used: each weight vector defines its own f, so f values of different "
+    "vectors do not compare. The best plan is the best seed of the best vector by the same "
+    "rules."
+)
+
+
+@dataclass(frozen=True)
+class WeightSummary:
+    """One weight vector over its seeds."""
+
+    weights: Weights
+    seeds: int
+    infeasible: int
+    success_rate: float
+    mean_error_m: float | None
+    tau: float
+    f: float
+
+
+def summarize(rows: Sequence[SweepRow]) -> list[WeightSummary]:
+    """Per weight vector: trials pooled over seeds; best first (see :data:`CRITERION`)."""
+    groups: dict[Weights, list[SweepRow]] = {}
+    for r in rows:
+        groups.setdefault(r.weights, []).append(r)
+    out = []
+    for w, rs in groups.items():
+        trials = sum(r.trials for r in rs)
+        hits = sum(r.successes for r in rs)
+        err_sum = sum(r.mean_error_m * r.successes for r in rs if r.mean_error_m is not None)
+        out.append(WeightSummary(w, len(rs), sum(r.eta > 0 for r in rs), hits / trials,
+                                 err_sum / hits if hits else None,
+                                 float(np.mean([r.tau for r in rs])),
+                                 float(np.mean([r.f for r in rs]))))
+    return sorted(out, key=summary_rank)
+
+
+def summary_rank(s: WeightSummary) -> tuple[Any, ...]:
+    """Sort key of "best" (smallest first) for one weight vector (see :data:`CRITERION`)."""
+    err = math.inf if s.mean_error_m is None else s.mean_error_m
+    return (s.infeasible, -s.success_rate, err, -s.tau, s.weights)
+
+
+#: The share of a success-rate step that the error and tau terms of :func:`summary_score`
+#: may span, and the share of that which tau may span.
+_ERROR_SPAN = 0.5
+_TAU_SPAN = 1e-6
+
+
+def summary_score(s: WeightSummary, trials: int) -> float:
+    """:func:`summary_rank` as one number to minimize (the tune study's objective).
+
+    Parameters
+    ----------
+    s
+        One weight vector's summary.
+    trials
+        Simulated emitters behind ``s.success_rate`` (trials per task × seeds), so that
+        its step 1/trials is known.
+
+    Returns
+    -------
+    float
+        ``infeasible + 0.5 * (miss + step * 0.5 * (g(err) * (1 - 1e-6) + 1e-6 * (1 - tau)))``
+        with ``miss = 1 - success_rate``, ``step = 1 / (trials + 1)`` and
+        ``g(err) = err / (err + 1 m)`` (1 without a success).  Each term spans less than
+        one step of the term before it, so the score orders summaries as
+        :func:`summary_rank` does: by infeasible plans, then success, then error; tau
+        breaks ties of the error (exactly when no trial succeeded, else only between
+        errors closer than about 1e-6 of g).  Optuna's TPE and CMA-ES samplers use only
+        the order of the values, so nothing else of the score matters to them.
+
+    Examples
+    --------
+    >>> a = WeightSummary((1, 1, 1, 1), 1, 0, 0.9, 0.4, 0.6, 0.1)
+    >>> b = WeightSummary((2, 1, 1, 1), 1, 0, 0.9, 0.3, 0.5, 0.1)
+    >>> summary_score(b, 20) < summary_score(a, 20)
+    True
+    """
+    if isinstance(trials, bool) or not isinstance(trials, int) or trials < 1:
+        raise ValueError(f"trials must be an integer >= 1, not {trials!r}")
+    miss = 1.0 - s.success_rate
+    err = s.mean_error_m
+    g = 1.0 if err is None else err / (err + 1.0)
+    tail = g * (1.0 - _TAU_SPAN) + _TAU_SPAN * (1.0 - s.tau)
+    return float(s.infeasible + 0.5 * (miss + _ERROR_SPAN * tail / (trials + 1)))
 
 
 # --------------------------------------------------------------------------- sweep.csv
