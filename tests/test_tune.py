@@ -256,6 +256,20 @@ def test_local_processes_run_the_trials(tmp_path):
     assert len({pid for _, _, pid in _log(tmp_path / "log")}) == 2
 
 
+@pytest.mark.slow
+def test_dask_cluster_runs_the_trials(tmp_path):
+    distributed = pytest.importorskip("distributed")
+    study, spec = _study(tmp_path)
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
+                                  dashboard_address=None, silence_logs=50) as cluster, \
+            distributed.Client(cluster, set_as_default=False) as client:
+        run = run_tune(spec, study, budget=4, n_jobs=2, scheduler=client,
+                       task=LoggedTuneTask(tmp_path / "log", 0.1))
+    assert run.ran == 4 and len(_complete(study)) == 4
+    ends = [w for word, w, _ in _log(tmp_path / "log") if word == "end"]
+    assert len(ends) == len(set(ends)) == 4
+
+
 # --------------------------------------------------------------------------- the command
 
 

@@ -100,7 +100,7 @@ def draw_slices(rows: Sequence[TuneRow], path: str | Path, *, dpi: int = 120) ->
     number, success, error = _series(done)
     w = np.array([r.weights for r in done], dtype=float).reshape(-1, 4)
     best = min(done, key=lambda r: (r.value, r.number), default=None)
-    fig = Figure(figsize=(13.0, 6.0), dpi=dpi)
+    fig = Figure(figsize=(13.0, 6.0), dpi=dpi, layout="constrained")  # room for the colorbar
     FigureCanvasAgg(fig)
     axes = fig.subplots(2, 4, sharey="row", squeeze=False)
     art = None
@@ -117,6 +117,7 @@ def draw_slices(rows: Sequence[TuneRow], path: str | Path, *, dpi: int = 120) ->
                     ax.scatter([best.weights[k]], [by], marker="*", s=140, color="C3",
                                edgecolors="k", linewidths=0.5, zorder=3)
             ax.grid(True, linewidth=0.3, alpha=0.5)
+            ax.set_xlim(-0.3, 10.3)
             if k == 0:
                 ax.set_ylabel(label)
             if row == 1:
@@ -127,5 +128,5 @@ def draw_slices(rows: Sequence[TuneRow], path: str | Path, *, dpi: int = 120) ->
     fig.suptitle("Each finished trial against each weight (star: the best trial)",
                  fontsize=10)
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)  # colorbar over all axes: no tight_layout
+    fig.savefig(buf, format="png", dpi=dpi)
     return atomic_write_bytes(path, buf.getvalue())
