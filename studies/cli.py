@@ -72,6 +72,7 @@ FLAGS = {
     # sweep
     "SweepSpec.seeds": "--seeds", "SweepSpec.trials": "--trials",
     "SweepSpec.maxiter": "--maxiter", "SweepSpec.popsize": "--popsize",
+    "SweepSpec.refine": "--refine",
     "sample_weights.n": "--samples", "open_store.out": "--out",
     # both studies
     "run_tasks.workers": "--workers", "connect_scheduler.address": "--scheduler",

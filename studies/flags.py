@@ -43,7 +43,7 @@ def parse_workers(text: str | None) -> int:
 
 def add_problem_flags(p: argparse.ArgumentParser) -> None:
     """A weight study's problem and task budgets: ``--map``, ``--shapes``, ``--antenna``,
-    ``--seeds``, ``--trials``, ``--maxiter`` and ``--popsize``."""
+    ``--seeds``, ``--trials``, ``--maxiter``, ``--popsize`` and ``--refine``."""
     p.add_argument("--map", default=None,
                    help="map file: native YAML, ROS map_server YAML or GeoJSON "
                         "(default: the paper's map)")
@@ -58,6 +58,9 @@ def add_problem_flags(p: argparse.ArgumentParser) -> None:
                    help="DE generations per plan (default: plan-routes' default for the "
                         "antenna)")
     p.add_argument("--popsize", default="64", help="DE candidates per generation (default 64)")
+    p.add_argument("--refine", default="casadi", choices=("casadi", "none"),
+                   help="refinement of each plan after DE (default casadi, as plan-routes; "
+                        "none: DE's placement, several times faster)")
 
 
 def parse_budgets(a: argparse.Namespace) -> tuple[int, int, int, int | None]:
@@ -83,4 +86,4 @@ def weight_study(a: argparse.Namespace, weights: tuple[Weights, ...],
     return SweepSpec(world=world, shapes=shapes, sensing=sensing, weights=weights,
                      seeds=tuple(range(seeds)), trials=trials,
                      maxiter=default_maxiter(sensing) if maxiter is None else maxiter,
-                     popsize=popsize, clearance=CLEARANCE_M)
+                     popsize=popsize, clearance=CLEARANCE_M, refine=a.refine)

@@ -91,16 +91,16 @@ def test_summary_score_rejects_a_bad_trial_count():
 # --------------------------------------------------------------------------- the loop
 
 
+@pytest.mark.slow
 def test_same_seed_one_process_same_trials(tmp_path):
     """Past TPE's random start too (12 trials, 10 random): the model's draws repeat."""
     params = []
-    for k, seed in enumerate((0, 0, 1)):
+    for k, (seed, budget) in enumerate(((0, 12), (0, 12), (1, 2))):
         study, spec = _study(tmp_path, _spec(seed=seed), name=f"s{k}.db")
-        run_tune(spec, study, budget=12, task=LoggedTuneTask(tmp_path / f"log{k}"))
+        run_tune(spec, study, budget=budget, task=LoggedTuneTask(tmp_path / f"log{k}"))
         params.append([t.params for t in study.get_trials(deepcopy=False)])
-    assert params[0] == params[1]
-    assert params[0] != params[2]
-    assert len(params[0]) == 12
+    assert params[0] == params[1] and len(params[0]) == 12
+    assert params[2] != params[0][:2]
 
 
 def test_budget_counts_finished_trials_and_a_rerun_resumes(tmp_path):

@@ -13,14 +13,14 @@ from .results import (CRITERION, WeightSummary, best_row, format_row, row_rank, 
                       summary_rank, summary_score, sweep_csv_text, write_sweep_csv)
 from .run import SweepTask, open_store, run_sweep, stored_rows
 from .spec import (BEST_DIR, CSV_COLUMNS, CSV_NAME, ESTIMATOR, FIGURE_NAME, KEY_DECIMALS,
-                   MAX_WEIGHT_VECTORS, REPORT_NAME, SAMPLE_RANGE, STORE_NAME, WEIGHT_RANGE,
+                   MAX_WEIGHT_VECTORS, REFINE_METHODS, REPORT_NAME, SAMPLE_RANGE, STORE_NAME, WEIGHT_RANGE,
                    SweepRow, SweepSpec, Weights, round_weight)
 from .weights import parse_grid, sample_weights
 
 __all__ = [
     "CRITERION", "WeightSummary", "summarize", "summary_rank", "summary_score",
     "BEST_DIR", "CSV_COLUMNS", "CSV_NAME", "ESTIMATOR", "FIGURE_NAME", "KEY_DECIMALS",
-    "MAX_WEIGHT_VECTORS", "REPORT_NAME", "SAMPLE_RANGE", "STORE_NAME", "WEIGHT_RANGE",
+    "MAX_WEIGHT_VECTORS", "REFINE_METHODS", "REPORT_NAME", "SAMPLE_RANGE", "STORE_NAME", "WEIGHT_RANGE",
     "SweepRow", "SweepSpec", "SweepTask", "Weights", "best_row", "format_row", "open_store",
     "parse_grid", "round_weight", "row_rank", "run_sweep", "sample_weights", "stored_rows",
     "sweep_csv_text", "write_sweep_csv",

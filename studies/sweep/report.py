@@ -159,7 +159,9 @@ def _setup_lines(spec: SweepSpec, rows: Sequence[SweepRow], csv_name: str) -> li
         f"clearance {spec.clearance:g} m.",
         f"{len(spec.weights)} weight vectors × {len(spec.seeds)} seed(s) = "
         f"{len(spec.weights) * len(spec.seeds)} tasks ({len(rows)} finished). Each: DE "
-        f"(maxiter {spec.maxiter}, popsize {spec.popsize}) + casadi, then {spec.trials} "
+        f"(maxiter {spec.maxiter}, popsize {spec.popsize})"
+        + (" + casadi" if spec.refine == "casadi" else ", no refinement")
+        + f", then {spec.trials} "
         "simulated emitters localized with the robust estimator (the same emitters for "
         "every weight vector of a seed).",
         f"Planning took {np.median(seconds):.2f} s per task (median; "

@@ -1,6 +1,7 @@
 """Run a weight sweep: the task of one (weights, seed) pair, the store, the run.
 
-Each task designs its plan (DE + casadi, seeded by the sweep seed), then localizes
+Each task designs its plan (DE, + casadi unless the sweep says none; seeded by the sweep
+seed), then localizes
 ``trials`` simulated emitters with the robust estimator; see :mod:`studies.sweep.spec` for
 what a task's result depends on.
 """
@@ -74,7 +75,7 @@ class SweepTask:
                         clearance=spec.clearance,
                         options=DesignOptions(seed=seed, maxiter=spec.maxiter,
                                               popsize=spec.popsize, workers=1,
-                                              refine="casadi"))
+                                              refine=spec.refine))
         plan_seconds = time.perf_counter() - t0
         plan = result.plan
         planfile = PlanFile(world=plan.world, sensing=plan.sensing,

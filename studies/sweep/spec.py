@@ -7,8 +7,9 @@ Notes
 A sweep is a set of weight vectors (a grid, or quasi-random samples) times a set of seeds.
 Each (weights, seed) pair is one task:
 
-1. design the plan with differential evolution plus casadi refinement at the stated budget,
-   the DE and refinement seeded by ``seed`` (:func:`planner.design.design`);
+1. design the plan with differential evolution plus casadi refinement at the stated budget
+   (or DE alone, ``refine="none"``), the DE and refinement seeded by ``seed``
+   (:func:`planner.design.design`);
 2. draw ``trials`` emitters with :func:`studies.trials.draw_protocol_emitters` from
    ``numpy.random.default_rng(seed)`` -- the sweep seed alone, so every weight vector meets
    the same emitters (a paired comparison) -- and localize each simulated log with the
@@ -30,7 +31,7 @@ Weight vectors
 Results
     ``mean_error_m`` is the mean distance from estimate to emitter over the *successful*
     trials, and None (an empty CSV field) when no trial succeeded.  ``plan_seconds`` is the
-    wall time of the design step (DE + casadi) and is the only field that differs between
+    wall time of the design step (DE, and casadi) and is the only field that differs between
     two runs of the same sweep.
 """
 
@@ -48,7 +49,7 @@ from planner.plan import package_version
 from ..runner import code_digest, map_fingerprint
 
 __all__ = [
-    "KEY_DECIMALS", "WEIGHT_RANGE", "SAMPLE_RANGE", "MAX_WEIGHT_VECTORS", "ESTIMATOR",
+    "KEY_DECIMALS", "REFINE_METHODS", "WEIGHT_RANGE", "SAMPLE_RANGE", "MAX_WEIGHT_VECTORS", "ESTIMATOR",
     "STORE_NAME", "CSV_NAME", "CSV_COLUMNS", "REPORT_NAME", "FIGURE_NAME", "BEST_DIR",
     "Weights", "SweepSpec", "SweepRow", "round_weight",
 ]
@@ -61,6 +62,8 @@ WEIGHT_RANGE = (0.0, 10.0)
 SAMPLE_RANGE = (0.0, 5.0)
 #: Most weight vectors one sweep may hold (a guard against a typo such as count 10000).
 MAX_WEIGHT_VECTORS = 100_000
+#: Refinements a task's plan may get after DE.
+REFINE_METHODS = ("casadi", "none")
 #: The estimator the trials are scored with.
 ESTIMATOR = "robust"
 #: The results store and the table, inside ``--out``.
@@ -117,6 +120,8 @@ class SweepSpec:
         Simulated emitters per task.
     maxiter, popsize
         Differential evolution budget of each plan.
+    refine
+        ``"casadi"`` (plan-routes' default) or ``"none"``: DE's placement as it is.
 
     Examples
     --------
@@ -138,8 +143,12 @@ class SweepSpec:
     maxiter: int
     popsize: int
     clearance: float = 0.5
+    refine: str = "casadi"
 
     def __post_init__(self) -> None:
+        if self.refine not in REFINE_METHODS:
+            raise InputError("SweepSpec", "refine", " or ".join(REFINE_METHODS),
+                             describe(self.refine))
         object.__setattr__(self, "weights", _check_vectors(self.weights))
         object.__setattr__(self, "shapes", tuple(self.shapes))
         seeds = tuple(self.seeds)
@@ -174,7 +183,7 @@ class SweepSpec:
             "seeds": list(self.seeds),
             "trials": self.trials,
             "estimator": ESTIMATOR,
-            "method": "de+casadi",
+            "method": "de+casadi" if self.refine == "casadi" else "de",
             "maxiter": self.maxiter,
             "popsize": self.popsize,
         }

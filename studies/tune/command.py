@@ -44,8 +44,9 @@ def add_tune(sub: Any) -> None:
     p = sub.add_parser(
         "tune", help="search the weights w1-w4 with Optuna (TPE or CMA-ES)",
         description="Search w1..w4 in [0, 10] with an Optuna sampler: each trial plans and "
-        "scores one weight vector exactly as run-study sweep does (DE + casadi per seed, "
-        "then --trials emitters localized with the robust estimator) and is ranked by the "
+        "scores one weight vector exactly as run-study sweep does (per seed: DE, casadi "
+        "unless --refine none, then --trials emitters localized with the robust "
+        "estimator) and is ranked by the "
         "sweep's criterion. The study lives in an Optuna storage (default: OUT/tune.db, "
         "SQLite): a rerun resumes it, and a second process given the same --storage joins "
         "it. Writes OUT/tune.md, OUT/trials.csv, three figures and OUT/best/.")
@@ -97,7 +98,7 @@ def _command(a: argparse.Namespace, spec: TuneSpec, budget: int) -> str:
         parts += ["--map", a.map]
     parts += ["--shapes", ",".join(p.shapes), "--antenna", p.sensing.antenna,
               "--budget", str(budget), "--trials", str(p.trials), "--seeds", str(len(p.seeds)),
-              "--maxiter", str(p.maxiter), "--popsize", str(p.popsize),
+              "--maxiter", str(p.maxiter), "--popsize", str(p.popsize), "--refine", p.refine,
               "--sampler", spec.sampler, "--seed", str(spec.seed)]
     if a.storage is not None:
         parts += ["--storage", a.storage]
@@ -108,7 +109,7 @@ def _command(a: argparse.Namespace, spec: TuneSpec, budget: int) -> str:
 def _describe(row: TuneRow) -> str:
     w = ",".join(f"{v:.2f}" for v in row.weights or ())
     err = "-" if row.mean_error_m is None else f"{row.mean_error_m:.2f}m"
-    return f"w={w} success={row.success_rate:.0%} err={err}"
+    return f"value={row.value:.4f} w={w} success={row.success_rate:.0%} err={err}"
 
 
 class _Bar:

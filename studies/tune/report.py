@@ -76,11 +76,15 @@ def importances(study: Study) -> dict[str, float] | None:
     if len(done) < MIN_IMPORTANCE_TRIALS:
         return None
     evaluator = optuna.importance.PedAnovaImportanceEvaluator()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # experimental-feature notices
-        got = optuna.importance.get_param_importances(study, evaluator=evaluator,
-                                                      params=list(PARAMS))
-    return {n: float(got.get(n, 0.0)) for n in PARAMS}
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # experimental-feature notices
+            got = optuna.importance.get_param_importances(study, evaluator=evaluator,
+                                                          params=list(PARAMS))
+    except (ValueError, RuntimeError, ZeroDivisionError):
+        return None  # e.g. every finished trial has the same value: nothing to tell apart
+    values = {n: float(got.get(n, 0.0)) for n in PARAMS}
+    return values if all(math.isfinite(v) for v in values.values()) else None
 
 
 def _w(weights: Sequence[float] | None) -> str:
@@ -105,8 +109,9 @@ def _setup_lines(spec: TuneSpec, rows: Sequence[TuneRow], storage: str) -> list[
         f"{optuna.__version__}), seed {spec.seed}, over w1..w4 in [0, 10]. {len(done)} "
         f"finished trials ({len(failed)} failed or given up, listed in "
         f"[{CSV_NAME}]({CSV_NAME})). Each trial: the sweep's task for seed(s) "
-        f"{', '.join(map(str, p.seeds))}: DE (maxiter {p.maxiter}, popsize {p.popsize}) + "
-        f"casadi, then {p.trials} simulated emitters localized with the robust estimator.",
+        f"{', '.join(map(str, p.seeds))}: DE (maxiter {p.maxiter}, popsize {p.popsize})"
+        + (" + casadi" if p.refine == "casadi" else ", no refinement")
+        + f", then {p.trials} simulated emitters localized with the robust estimator.",
         f"Storage: `{storage}` (study `tune`).",
         "",
         "## Objective",
@@ -167,7 +172,7 @@ def _reproduce_lines(spec: TuneSpec, best: TuneRow, task: SweepRow, command: str
     sweep = (f"run-study sweep{'' if map_arg is None else f' --map {map_arg}'} --shapes "
              f"{','.join(p.shapes)} --antenna {p.sensing.antenna} --grid \"{grid}\" --seeds "
              f"{len(p.seeds)} --trials {p.trials} --maxiter {p.maxiter} --popsize "
-             f"{p.popsize} --out tuned-check")
+             f"{p.popsize} --refine {p.refine} --out tuned-check")
     return [
         "## The best plan",
         "",

@@ -6,7 +6,7 @@ Notes
 -----
 Each Optuna trial is one *task*: a weight vector ``w`` drawn by the sampler from the
 search space [0, 10]^4, evaluated exactly as ``run-study sweep`` evaluates it -- the
-sweep's task (:class:`studies.sweep.SweepTask`) for each seed 0..K-1, that is DE + casadi
+sweep's task (:class:`studies.sweep.SweepTask`) for each seed 0..K-1, that is DE (+ casadi)
 seeded by the seed, then ``trials`` protocol emitters localized with the robust estimator.
 The trial's value is the sweep's ranking of one weight vector
 (:func:`studies.sweep.summary_rank`) as a number to minimize
@@ -106,7 +106,7 @@ class TuneSpec:
         return SweepSpec(world=p.world, shapes=p.shapes, sensing=p.sensing,
                          weights=(tuple(round_weight(w) for w in weights),),
                          seeds=p.seeds, trials=p.trials, maxiter=p.maxiter,
-                         popsize=p.popsize, clearance=p.clearance)
+                         popsize=p.popsize, clearance=p.clearance, refine=p.refine)
 
     def header(self) -> dict[str, Any]:
         """What the study's results depend on, stored in the Optuna study's user attrs."""
