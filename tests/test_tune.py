@@ -281,8 +281,10 @@ def square_map(tmp_path_factory):
 
 
 def _tune(square_map, out, *extra):
+    # DE alone: the casadi refinement is the sweep's task's, tested with the sweep
     return ["tune", "--map", str(square_map), "--shapes", "sq,tri", "--maxiter", "2",
-            "--popsize", "8", "--trials", "2", "--quiet", "--out", str(out), *extra]
+            "--popsize", "8", "--trials", "2", "--refine", "none", "--quiet", "--out",
+            str(out), *extra]
 
 
 @pytest.mark.slow
@@ -298,7 +300,7 @@ def test_tiny_study_end_to_end(square_map, tmp_path):
     best = min(rows, key=lambda r: float(r["value"]))
     text = (out / "tune.md").read_text()
     assert f"w = ({', '.join(best[n] for n in PARAMS)})" in text
-    assert "run-study sweep" in text and "--budget 2" in text
+    assert "run-study sweep" in text and "--budget 2" in text and "--refine none" in text
     assert load_plan(out / "best" / "plan.yaml").robot_ids
     assert main(_tune(square_map, out, "--budget", "2")) == 0  # resumes: nothing to run
 

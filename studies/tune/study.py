@@ -193,16 +193,25 @@ def open_storage(url: str) -> RDBStorage:
             if sqlite:
                 _write_ahead(storage)
             return storage
-        except sqlalchemy.exc.IntegrityError:
-            # Two processes creating one new database race to write its schema version;
-            # the loser finds the tables made on its next try.
-            if attempt == OPEN_ATTEMPTS:
-                raise
-            time.sleep(0.2 * attempt)
         except errors as exc:
+            if attempt < OPEN_ATTEMPTS and _creation_race(exc):
+                time.sleep(0.2 * attempt)
+                continue
             reason = " ".join(str(exc).split("\n")[0].split()) or type(exc).__name__
             raise InputError("open_storage", "url", "an Optuna storage URL that can be "
                              "opened, e.g. sqlite:///tune.db", describe(reason, 120)) from None
+
+
+def _creation_race(exc: BaseException) -> bool:
+    """Whether ``exc`` is what a process gets when another creates the same new database
+    at the same moment (a table or the schema version written twice): the tables are
+    there on the next try."""
+    import sqlalchemy.exc  # noqa: PLC0415 - loaded by optuna's RDB storage anyway
+
+    if isinstance(exc, sqlalchemy.exc.IntegrityError):
+        return True
+    return isinstance(exc, sqlalchemy.exc.OperationalError) and "already exists" in str(exc)
+
 
 def _write_ahead(storage: RDBStorage) -> None:
     """SQLite in write-ahead mode, synced at checkpoints: a kill loses no committed write
