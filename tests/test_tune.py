@@ -12,6 +12,7 @@ import csv
 import importlib.util
 import math
 import os
+import shlex
 import signal
 import subprocess
 import sys
@@ -303,6 +304,15 @@ def test_tiny_study_end_to_end(square_map, tmp_path):
     assert "run-study sweep" in text and "--budget 2" in text and "--refine none" in text
     assert load_plan(out / "best" / "plan.yaml").robot_ids
     assert main(_tune(square_map, out, "--budget", "2")) == 0  # resumes: nothing to run
+    # the sweep line of tune.md gives the best trial's numbers to the last digit
+    line = next(ln for ln in text.splitlines() if "run-study sweep" in ln)
+    argv = shlex.split(line)[1:]
+    argv[argv.index("--out") + 1] = str(tmp_path / "check")
+    assert main([*argv, "--quiet"]) == 0
+    with open(tmp_path / "check" / "sweep.csv", newline="") as fh:
+        (swept,) = list(csv.DictReader(fh))
+    for name in ("success_rate", "mean_error_m", "tau", "f"):
+        assert swept[name] == best[name], name
 
 
 @pytest.mark.parametrize("extra,flag", [
