@@ -144,6 +144,25 @@ def test_stale_trial_of_a_dead_process_runs_again(tmp_path):
     assert len(_complete(study)) == 2
 
 
+class _InterruptSecond(LoggedTuneTask):
+    def __call__(self, weights):
+        if len(_log(self.log)) >= 2:
+            raise KeyboardInterrupt
+        return super().__call__(weights)
+
+
+def test_interrupted_trial_is_queued_again(tmp_path):
+    study, spec = _study(tmp_path)
+    with pytest.raises(KeyboardInterrupt):
+        run_tune(spec, study, budget=3, task=_InterruptSecond(tmp_path / "log"))
+    cut = study.get_trials(deepcopy=False)[1]
+    assert cut.state == TrialState.FAIL and cut.user_attrs["note"] == "interrupted"
+    run_tune(spec, study, budget=3, task=LoggedTuneTask(tmp_path / "log2"))
+    retried = [t for t in _complete(study) if t.user_attrs.get("retry_of") == 1]
+    assert len(retried) == 1 and _key(retried[0]) == _key(cut)
+    assert len(_complete(study)) == 3
+
+
 def test_a_live_process_trial_is_not_stale(tmp_path):
     study, spec = _study(tmp_path)
     live = study.ask({n: optuna.distributions.FloatDistribution(0, 10) for n in PARAMS})

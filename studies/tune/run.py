@@ -275,14 +275,18 @@ class _Loop:
 
     def finish(self, future: Any, trial: Trial) -> None:
         """Tell Optuna the value of a finished task (or that it failed, then raise)."""
-        del self.flight[future]
-        self.heart.discard(trial)
         try:
             results = future.result()
-        except BaseException as exc:
+        except Exception as exc:
+            # A task's error (a bug): recorded, then raised.  An interrupt is not caught
+            # here: the trial stays in flight, and run() abandons and queues it again.
+            del self.flight[future]
+            self.heart.discard(trial)
             trial.set_user_attr("note", describe(f"{type(exc).__name__}: {exc}", 200))
             self.study.tell(trial, state=TrialState.FAIL, skip_if_finished=True)
             raise
+        del self.flight[future]
+        self.heart.discard(trial)
         value, attrs = evaluate(self.spec, _weights(trial), results)
         trial.set_user_attr("result", attrs)  # one attr: one write to the storage
         self.study.tell(trial, value, skip_if_finished=True)
