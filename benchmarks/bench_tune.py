@@ -3,7 +3,8 @@ against the best of a sweep.
 
 ``rate``: runs ``run-study tune`` with ``--budget N`` on a fresh SQLite storage in one
 process, then again on another fresh storage in two processes started together (the second
-joins the first's study), and prints the finished tasks per minute of wall time of each.
+joins the first's study), and prints the finished tasks per minute of each: over the
+commands' wall time, and over the trials' own span (without start-up and report).
 
     python benchmarks/bench_tune.py rate --budget 12 [--processes 1 2] -- \\
         --shapes tri,tri,tri,tri --maxiter 15 --popsize 12 --trials 20
@@ -34,8 +35,10 @@ sys.path.insert(0, str(ROOT))
 from studies.sweep import SweepRow, summarize, summary_rank  # noqa: E402
 
 
-def _rate(budget: int, processes: int, extra: list[str]) -> float:
-    """Finished tasks per minute of wall time of ``processes`` processes sharing a study."""
+def _rate(budget: int, processes: int, extra: list[str]) -> tuple[float, float]:
+    """Finished tasks per minute of ``processes`` processes sharing a study: over the
+    commands' wall time (start-up and report included), and over the trials' own span
+    (first trial started to last trial finished, from the storage)."""
     folder = Path(tempfile.mkdtemp(prefix="bench-tune-"))
     cmd = [sys.executable, "-m", "studies.cli", "tune", "--budget", str(budget), "--quiet",
            "--out", str(folder / "out"), *extra]
@@ -45,10 +48,14 @@ def _rate(budget: int, processes: int, extra: list[str]) -> float:
     procs = [subprocess.Popen(cmd, cwd=ROOT, env=env) for _ in range(processes)]
     codes = [p.wait() for p in procs]
     seconds = time.perf_counter() - t0
-    shutil.rmtree(folder)
     if any(codes):
         raise SystemExit(f"run-study tune failed: exit {codes}")
-    return 60.0 * budget / seconds
+    trials = [t for t in _study(folder / "out").get_trials(deepcopy=False)
+              if t.state.name == "COMPLETE"]
+    span = (max(t.datetime_complete for t in trials)
+            - min(t.datetime_start for t in trials)).total_seconds()
+    shutil.rmtree(folder)
+    return 60.0 * budget / seconds, 60.0 * len(trials) / span
 
 
 def _sweep_rows(folder: Path) -> list[SweepRow]:
@@ -57,17 +64,24 @@ def _sweep_rows(folder: Path) -> list[SweepRow]:
     return [SweepRow.from_record(r["key"], r["value"]) for r in records]
 
 
-def _tune_rows(folder: Path) -> list[SweepRow]:
-    # optuna loads only for this subcommand
+def _study(folder: Path):
+    """The tune study in ``folder``'s default storage."""
+    # optuna loads only for this benchmark's use of it
     import optuna  # noqa: PLC0415
 
     from studies.tune.study import open_storage  # noqa: PLC0415 - after sys.path is set
 
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    study = optuna.load_study(study_name="tune",
-                              storage=open_storage(f"sqlite:///{folder / 'tune.db'}"))
+    return optuna.load_study(study_name="tune",
+                             storage=open_storage(f"sqlite:///{folder / 'tune.db'}"))
+
+
+def _tune_rows(folder: Path) -> list[SweepRow]:
+    study = _study(folder)
     rows = []
-    for t in study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,)):
+    for t in study.get_trials(deepcopy=False):
+        if t.state.name != "COMPLETE":
+            continue
         w = [round(t.params[n], 6) for n in ("w1", "w2", "w3", "w4")]
         for seed, value in enumerate(t.user_attrs["result"]["tasks"]):
             rows.append(SweepRow.from_record(["sweep", *w, seed], value))
@@ -111,8 +125,9 @@ def main() -> None:
         return
     extra = a.extra[1:] if a.extra[:1] == ["--"] else a.extra
     for n in a.processes:
-        print(f"{n} process(es), budget {a.budget}: {_rate(a.budget, n, extra):.2f} tasks/min",
-              flush=True)
+        wall, span = _rate(a.budget, n, extra)
+        print(f"{n} process(es), budget {a.budget}: {wall:.2f} tasks/min over the commands' "
+              f"wall time, {span:.2f} over the trials' span", flush=True)
 
 
 if __name__ == "__main__":
