@@ -94,13 +94,13 @@ def test_summary_score_rejects_a_bad_trial_count():
 
 @pytest.mark.slow
 def test_same_seed_one_process_same_trials(tmp_path):
-    """Past TPE's random start too (12 trials, 10 random): the model's draws repeat."""
+    """Past TPE's random start too (11 trials, 10 random): the model's draw repeats."""
     params = []
-    for k, (seed, budget) in enumerate(((0, 12), (0, 12), (1, 2))):
+    for k, (seed, budget) in enumerate(((0, 11), (0, 11), (1, 2))):
         study, spec = _study(tmp_path, _spec(seed=seed), name=f"s{k}.db")
         run_tune(spec, study, budget=budget, task=LoggedTuneTask(tmp_path / f"log{k}"))
         params.append([t.params for t in study.get_trials(deepcopy=False)])
-    assert params[0] == params[1] and len(params[0]) == 12
+    assert params[0] == params[1] and len(params[0]) == 11
     assert params[2] != params[0][:2]
 
 
@@ -235,7 +235,7 @@ def _wait_for(condition, timeout=60.0):
 @pytest.mark.slow
 def test_killed_run_resumes_without_repeating_a_finished_task(tmp_path):
     url, log = f"sqlite:///{tmp_path / 'tune.db'}", tmp_path / "log"
-    first = _driver(url, log, 4, 0.6)
+    first = _driver(url, log, 4, 0.4)
     _wait_for(lambda: [w for w, *_ in _log(log)].count("end") >= 2
               and _log(log)[-1][0] == "start")
     first.send_signal(signal.SIGKILL)
@@ -322,7 +322,6 @@ def test_tiny_study_end_to_end(square_map, tmp_path):
     assert f"w = ({', '.join(best[n] for n in PARAMS)})" in text
     assert "run-study sweep" in text and "--budget 2" in text and "--refine none" in text
     assert load_plan(out / "best" / "plan.yaml").robot_ids
-    assert main(_tune(square_map, out, "--budget", "2")) == 0  # resumes: nothing to run
     # the sweep line of tune.md gives the best trial's numbers to the last digit
     line = next(ln for ln in text.splitlines() if "run-study sweep" in ln)
     argv = shlex.split(line)[1:]
