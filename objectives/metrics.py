@@ -44,6 +44,7 @@ __all__ = [
     "direction_diversity",
     "route_penalty",
     "routes_inside",
+    "rings_clear",
     "metrics",
     "objective_value",
     "check_weights",
@@ -219,14 +220,36 @@ def routes_inside(patrols: Sequence[Patrol], free: shapely.Geometry,
                   clearance: float = DEFAULT_CLEARANCE, *, rule: str = "exact") -> np.ndarray:
     """Per patrol, whether its route keeps ``clearance`` from ∂M inside M (the wall test
     behind η, by ``rule``), as a bool array."""
+    return rings_clear(np.array([p.route for p in patrols], dtype=object), free, clearance,
+                       rule=rule)
+
+
+def rings_clear(rings: np.ndarray, free: shapely.Geometry,
+                clearance: float = DEFAULT_CLEARANCE, *, rule: str = "exact",
+                boundary: shapely.Geometry | None = None) -> np.ndarray:
+    """:func:`routes_inside` on route rings (an array of LinearRings) instead of patrols.
+
+    ``boundary`` is ∂M when the caller has it already (``free.boundary`` is a new geometry
+    at every call); the rings are tested one by one, never against each other.
+
+    Examples
+    --------
+    >>> rings = shapely.linearrings([[[1, 1], [3, 1], [3, 3]], [[0.2, 1], [3, 1], [3, 3]]])
+    >>> rings_clear(rings, shapely.box(0, 0, 10, 10), 0.5).tolist()
+    [True, False]
+    """
     check_rules(clearance, 0.0, rule)
-    if not patrols:
+    rings = np.asarray(rings, dtype=object)
+    if not len(rings):
         return np.zeros(0, dtype=bool)
     shapely.prepare(free)  # in place; repeated containment tests against M get faster
     if rule == "buffer" or clearance == 0:
-        return np.asarray(shapely.covers(free, _grown_routes(patrols, clearance)), dtype=bool)
-    d = route_distances(patrols, free)
-    return d.inside & (d.wall >= clearance)
+        grown = shapely.buffer(rings, clearance, quad_segs=4) if clearance > 0 else rings
+        return np.asarray(shapely.covers(free, grown), dtype=bool)
+    inside = np.asarray(shapely.covers(free, rings), dtype=bool)
+    wall = np.asarray(shapely.distance(rings, free.boundary if boundary is None else boundary),
+                      dtype=float)
+    return inside & (wall >= clearance)
 
 
 def route_penalty(patrols: Sequence[Patrol], free: shapely.Geometry,

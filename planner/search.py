@@ -19,11 +19,13 @@ import shapely
 from scipy.optimize import OptimizeResult, differential_evolution
 from scipy.stats import qmc
 
-from geometry import InputError, Patrol
+from geometry import InputError
+from geometry.sensing import shape_sides
+from geometry.shapes import patrol_vertices
 from geometry.commandline import SigintDeferred, ignore_interrupts
 from geometry.errors import describe
 from objectives import FastEvaluator, PatrolObjective
-from objectives.metrics import routes_inside
+from objectives.metrics import rings_clear
 from objectives.objective import VARIABLES_PER_ROBOT
 
 __all__ = ["INITS", "SearchResult", "Progress", "feasible_population", "population_evaluator",
@@ -192,17 +194,22 @@ def feasible_population(objective: PatrolObjective, n: int, rng: np.random.Gener
     lo, hi = bounds[:, 0], bounds[:, 1]
     pop = lo + qmc.LatinHypercube(d=objective.dimension, rng=rng).random(n) * (hi - lo)
     free = objective.world.free
+    boundary = free.boundary
+    # The rings of the robots already placed: they do not change while later robots draw.
+    placed: list[np.ndarray] = []
+
+    def rings(r: int, rows: np.ndarray) -> np.ndarray:
+        cx, cy, w, e = pop[rows, cols_of(r)].T
+        verts = patrol_vertices(shape_sides(objective.shapes[r]), np.stack([cx, cy], axis=-1), w, e)
+        return shapely.linearrings(verts)
 
     def fits(r: int, rows: np.ndarray) -> np.ndarray:
-        shape = objective.shapes[r]
-        mine = [Patrol(shape, (cx, cy), w, e) for cx, cy, w, e in pop[rows, cols_of(r)]]
-        ok = routes_inside(mine, free, objective.clearance, rule=objective.clearance_rule)
-        if objective.separation > 0 and r > 0:
-            rings = np.array([p.route for p in mine], dtype=object)
-            for q in range(r):
-                theirs = np.array([Patrol(objective.shapes[q], (cx, cy), w, e).route
-                                   for cx, cy, w, e in pop[rows, cols_of(q)]], dtype=object)
-                ok &= shapely.distance(rings, theirs) >= objective.separation
+        mine = rings(r, rows)
+        ok = rings_clear(mine, free, objective.clearance, rule=objective.clearance_rule,
+                         boundary=boundary)
+        if objective.separation > 0:
+            for theirs in placed:
+                ok &= shapely.distance(mine, theirs[rows]) >= objective.separation
         return ok
 
     def cols_of(r: int) -> slice:
@@ -217,6 +224,7 @@ def feasible_population(objective: PatrolObjective, n: int, rng: np.random.Gener
             pop[bad, cols] = rng.uniform(lo[cols], hi[cols],
                                          size=(int(bad.sum()), VARIABLES_PER_ROBOT))
             bad[bad] = ~fits(r, np.flatnonzero(bad))
+        placed.append(rings(r, np.arange(n)))
     return pop
 
 
