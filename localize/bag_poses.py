@@ -13,8 +13,8 @@ import numpy as np
 
 from geometry import InputError
 
-__all__ = ["POSE_TYPES", "TF_TYPE", "Edge", "PoseTrack", "interpolate", "message_stamp",
-           "tf_track", "yaw_of"]
+__all__ = ["POSE_TYPES", "TF_TYPE", "Edge", "PoseTrack", "TfStore", "interpolate",
+           "message_stamp", "yaw_of"]
 
 #: The tf message type (``/tf``, ``/tf_static``).
 TF_TYPE = "tf2_msgs/msg/TFMessage"
@@ -144,31 +144,38 @@ def _frame(name: str) -> str:
     return name.lstrip("/")
 
 
-def tf_track(src: str, topic: str, messages: Sequence[tuple[Any, int, bool]],
-             pose_frame: str, base_frame: str) -> PoseTrack:
-    """The chain of transforms from ``pose_frame`` down to ``base_frame`` in tf messages
-    ``(TFMessage, receive stamp ns, static)``, each transform projected on the plane (its
-    x, y and yaw)."""
-    rows: dict[tuple[str, str], list[tuple[int, float, float, float]]] = {}
-    static: dict[tuple[str, str], bool] = {}
-    parent_of: dict[str, str] = {}
-    for msg, ns, is_static in messages:
+class TfStore:
+    """The transforms of tf messages, by (parent, child) frame, as they are read."""
+
+    def __init__(self) -> None:
+        self.rows: dict[tuple[str, str], list[tuple[int, float, float, float]]] = {}
+        self.static: dict[tuple[str, str], bool] = {}
+        self.parent_of: dict[str, str] = {}
+
+    def add(self, msg: Any, received_ns: int, static: bool) -> None:
+        """Take in one ``tf2_msgs/msg/TFMessage`` (from ``/tf_static`` when ``static``)."""
         for tr in msg.transforms:
             key = (_frame(tr.header.frame_id), _frame(tr.child_frame_id))
             q, v = tr.transform.rotation, tr.transform.translation
-            rows.setdefault(key, []).append((message_stamp(tr, ns), float(v.x), float(v.y),
-                                             yaw_of(q)))
-            static[key] = static.get(key, True) and is_static
-            parent_of[key[1]] = key[0]
-    chain, frame, seen = [], _frame(base_frame), set()
-    while frame != _frame(pose_frame):
-        parent = parent_of.get(frame)
-        if parent is None or frame in seen:
-            path = " <- ".join([_frame(base_frame), *[c[0] for c in chain]])
-            raise InputError(src, f"topic {topic}", f"a chain of transforms from "
-                             f"{pose_frame!r} to {base_frame!r}",
-                             f"frames {path} and no parent of {frame!r}")
-        seen.add(frame)
-        chain.append((parent, frame))
-        frame = parent
-    return PoseTrack(tuple(Edge.from_rows(rows[k], static[k]) for k in reversed(chain)))
+            self.rows.setdefault(key, []).append(
+                (message_stamp(tr, received_ns), float(v.x), float(v.y), yaw_of(q)))
+            self.static[key] = self.static.get(key, True) and static
+            self.parent_of[key[1]] = key[0]
+
+    def track(self, src: str, topic: str, pose_frame: str, base_frame: str) -> PoseTrack:
+        """The chain of transforms from ``pose_frame`` down to ``base_frame``, each
+        projected on the plane (its x, y and yaw)."""
+        chain: list[tuple[str, str]] = []
+        frame, seen = _frame(base_frame), set()
+        while frame != _frame(pose_frame):
+            parent = self.parent_of.get(frame)
+            if parent is None or frame in seen:
+                path = " <- ".join([_frame(base_frame), *[c[0] for c in chain]])
+                raise InputError(src, f"topic {topic}", f"a chain of transforms from "
+                                 f"{pose_frame!r} to {base_frame!r}",
+                                 f"frames {path} and no parent of {frame!r}")
+            seen.add(frame)
+            chain.append((parent, frame))
+            frame = parent
+        return PoseTrack(tuple(Edge.from_rows(self.rows[k], self.static[k])
+                               for k in reversed(chain)))

@@ -27,7 +27,7 @@ import numpy as np
 from geometry import InputError
 from geometry.errors import describe
 
-from .bag_poses import POSE_TYPES, TF_TYPE, PoseTrack, interpolate, message_stamp, tf_track
+from .bag_poses import POSE_TYPES, TF_TYPE, PoseTrack, TfStore, interpolate, message_stamp
 from .logs import RssLog
 from .topics import RssTopic, TopicPattern
 
@@ -205,24 +205,16 @@ def _field_value(msg: Any, path: str) -> Any:
     return value
 
 
-def _readings(reader: Any, src: str, topic: str, msgtype: str, options: BagOptions
-              ) -> tuple[np.ndarray, np.ndarray]:
-    """(stamps ns, values dBm, NaN where missing) of one reading topic."""
-    if options.rss_field is None and msgtype not in NUMBER_TYPES:
-        raise InputError(src, f"topic {topic}", "readings of type std_msgs/msg/Float32, "
-                         "Float64 or an integer type (or --rss-field PATH of a numeric field)",
-                         f"type {msgtype}")
-    stamps: list[int] = []
-    values: list[float] = []
-    for msg, ns in _messages(reader, src, topic):
-        raw = msg.data if options.rss_field is None else _field(src, topic, msgtype, msg,
-                                                                options.rss_field)
-        stamps.append(message_stamp(msg, ns))
-        values.append(float(raw))
-    v = np.asarray(values, dtype=float)
-    with np.errstate(invalid="ignore"):
-        v[~np.isfinite(v) | (v < options.sensitivity_dbm)] = np.nan
-    return np.asarray(stamps, dtype=np.int64), v
+def _number(src: str, topic: str, msgtype: str, options: BagOptions) -> Any:
+    """How to get the reading out of one message of ``topic``."""
+    if options.rss_field is None:
+        if msgtype not in NUMBER_TYPES:
+            raise InputError(src, f"topic {topic}", "readings of type std_msgs/msg/Float32, "
+                             "Float64 or an integer type (or --rss-field PATH of a numeric "
+                             "field)", f"type {msgtype}")
+        return lambda msg: msg.data
+    path = options.rss_field
+    return lambda msg: _field(src, topic, msgtype, msg, path)
 
 
 def _field(src: str, topic: str, msgtype: str, msg: Any, path: str) -> float:
@@ -237,49 +229,82 @@ def _field(src: str, topic: str, msgtype: str, msg: Any, path: str) -> float:
     return float(raw)
 
 
-def _messages(reader: Any, src: str, topic: str):
-    """(message, receive stamp ns) of one topic, in bag order; a message that does not
-    decode is an InputError naming the topic."""
+def _check_pose_type(src: str, topic: str, msgtype: str) -> None:
+    if msgtype != TF_TYPE and msgtype not in POSE_TYPES:
+        raise InputError(src, f"topic {topic}", "poses of type nav_msgs/msg/Odometry, "
+                         "geometry_msgs/msg/PoseStamped, PoseWithCovarianceStamped or "
+                         "tf2_msgs/msg/TFMessage", f"type {msgtype}")
+
+
+def _corrupt(src: str, topic: str, exc: BaseException) -> InputError:
+    return InputError(src, f"topic {topic}" if topic else "", "a readable message stream",
+                      f"a corrupt file ({describe(' '.join(str(exc).split()), 80)})")
+
+
+def _read_all(reader: Any, src: str, handlers: dict[str, Any]) -> None:
+    """One pass over the bag: each message of a topic in ``handlers`` decoded and handed
+    to its handler with its receive stamp; a message that does not decode, or a storage
+    that breaks off, is an InputError naming the topic."""
     from rosbags.highlevel import AnyReaderError  # noqa: PLC0415 - see _open
 
-    conns = [c for c in reader.connections if c.topic == topic]
+    conns = [c for c in reader.connections if c.topic in handlers]
+    topic = ""
     try:
         for conn, ns, raw in reader.messages(connections=conns):
+            topic = conn.topic
             try:
                 msg = reader.deserialize(raw, conn.msgtype)
             except (AnyReaderError, struct.error, ValueError, IndexError) as exc:
                 raise InputError(src, f"topic {topic}", f"messages of type {conn.msgtype}",
                                  f"one that does not decode ({describe(str(exc), 80)})"
                                  ) from None
-            yield msg, int(ns)
+            handlers[topic](msg, int(ns))
     except (sqlite3.Error, struct.error, OSError, EOFError) as exc:
-        raise InputError(src, f"topic {topic}", "a readable message stream",
-                         f"a corrupt file ({describe(str(exc), 80)})") from None
+        raise _corrupt(src, topic, exc) from None
     except Exception as exc:  # the storage plugins raise their own types on bad bytes
         if isinstance(exc, InputError) or type(exc).__module__.split(".")[0] not in (
                 "rosbags", "apsw"):
             raise
-        raise InputError(src, f"topic {topic}", "a readable message stream",
-                         f"a corrupt file ({describe(str(exc), 80)})") from None
+        raise _corrupt(src, topic, exc) from None
 
 
-def _pose_track(reader: Any, src: str, topic: str, msgtype: str, robot: str,
-                options: BagOptions) -> PoseTrack:
-    if msgtype == TF_TYPE:
-        tf = [(m, ns, False) for m, ns in _messages(reader, src, topic)]
-        static = next((c.topic for c in reader.connections
-                       if c.topic.lstrip("/") == "tf_static" and c.msgtype == TF_TYPE), None)
-        if static is not None:
-            tf += [(m, ns, True) for m, ns in _messages(reader, src, static)]
-        base = options.base_frame.replace("{robot}", robot)
-        return tf_track(src, topic, tf, options.pose_frame, base)
-    if msgtype not in POSE_TYPES:
-        raise InputError(src, f"topic {topic}", "poses of type nav_msgs/msg/Odometry, "
-                         "geometry_msgs/msg/PoseStamped, PoseWithCovarianceStamped or "
-                         "tf2_msgs/msg/TFMessage", f"type {msgtype}")
-    get = POSE_TYPES[msgtype]
-    rows = [(message_stamp(m, ns), *get(m)) for m, ns in _messages(reader, src, topic)]
-    return PoseTrack.from_rows(rows)
+@dataclass
+class _Robot:
+    """What is read for one robot: its pose topic and rows, its reading topics and rows."""
+
+    name: str
+    pose_topic: str
+    rss_topics: list[str]
+    poses: list[tuple[int, float, float, float]] = field(default_factory=list)
+    readings: list[list[tuple[int, float]]] = field(default_factory=list)
+
+
+def _handlers(src: str, topics: dict[str, str], robots: list[_Robot], options: BagOptions,
+              tf: TfStore) -> dict[str, Any]:
+    """A handler per topic to read, appending to the robots' rows (or to ``tf``)."""
+    out: dict[str, Any] = {}
+    shared: dict[str, list[tuple[int, float, float, float]]] = {}
+    for rb in robots:
+        msgtype = topics[rb.pose_topic]
+        if msgtype == TF_TYPE:
+            out[rb.pose_topic] = lambda m, ns: tf.add(m, ns, False)
+            static = next((t for t, ty in topics.items()
+                           if t.lstrip("/") == "tf_static" and ty == TF_TYPE), None)
+            if static is not None:
+                out[static] = lambda m, ns: tf.add(m, ns, True)
+        elif rb.pose_topic in shared:  # robots named by their readings share the poses
+            rb.poses = shared[rb.pose_topic]
+        else:
+            get, rows = POSE_TYPES[msgtype], rb.poses
+            shared[rb.pose_topic] = rows
+            out[rb.pose_topic] = lambda m, ns, get=get, rows=rows: rows.append(
+                (message_stamp(m, ns), *get(m)))
+        for topic in rb.rss_topics:
+            value, rows = _number(src, topic, topics[topic], options), []
+            rb.readings.append(rows)
+            out[topic] = lambda m, ns, value=value, rows=rows: rows.append(
+                (message_stamp(m, ns), float(value(m))))
+    return out
 
 
 def read_bag(path: str | os.PathLike[str], options: BagOptions = BagOptions()) -> BagLog:
@@ -317,15 +342,22 @@ def read_bag(path: str | os.PathLike[str], options: BagOptions = BagOptions()) -
     src = str(path)
     patterns = [TopicPattern(options.pose_topic), *(r.pattern for r in options.rss_topics)]
     reader = _open(Path(path), options)
+    tf = TfStore()
     try:
         topics = {c.topic: c.msgtype for c in reader.connections}
-        columns: dict[str, list[np.ndarray]] = {k: [] for k in (
-            "robot", "ns", "x", "y", "yaw", "antenna", "offset", "rss")}
-        dropped: dict[str, int] = {}
-        for robot in _robots(src, topics, options, patterns):
-            _robot_rows(reader, src, topics, robot, options, patterns, columns, dropped)
+        robots = [_plan_robot(src, topics, name, options, patterns)
+                  for name in _robots(src, topics, options, patterns)]
+        _read_all(reader, src, _handlers(src, topics, robots, options, tf))
     finally:
         reader.close()
+    columns: dict[str, list[np.ndarray]] = {k: [] for k in (
+        "robot", "ns", "x", "y", "yaw", "antenna", "offset", "rss")}
+    dropped: dict[str, int] = {}
+    for rb in robots:
+        track = (tf.track(src, rb.pose_topic, options.pose_frame,
+                          options.base_frame.replace("{robot}", rb.name))
+                 if topics[rb.pose_topic] == TF_TYPE else PoseTrack.from_rows(rb.poses))
+        dropped[rb.name] = _robot_rows(src, rb, track, options, columns)
     ns = np.concatenate(columns["ns"]) if columns["ns"] else np.zeros(0, np.int64)
     start = int(ns.min()) if ns.size else 0
     cols: dict[str, Any] = {k: (np.concatenate(v) if v else np.zeros(0))
@@ -334,37 +366,45 @@ def read_bag(path: str | os.PathLike[str], options: BagOptions = BagOptions()) -
     return BagLog(RssLog(source=src, **cols), dropped, start)
 
 
-def _robot_rows(reader: Any, src: str, topics: dict[str, str], robot: str,
-                options: BagOptions, patterns: list[TopicPattern],
-                columns: dict[str, list[np.ndarray]], dropped: dict[str, int]) -> None:
-    """One robot's rows appended to ``columns``; its dropped count to ``dropped``."""
-    name = robot if patterns[0].per_robot or any(p.per_robot for p in patterns) else ""
-    pose_topic = _topic(src, topics, patterns[0].topic_for(robot),
-                        "a pose topic (Odometry, PoseStamped, PoseWithCovarianceStamped or "
-                        "/tf)", name)
-    stamps, values, ant = [], [], []
-    for k, rss in enumerate(options.rss_topics):
-        topic = _topic(src, topics, rss.pattern.topic_for(robot),
-                       f"a reading topic (antenna {rss.antenna})", name)
-        s, v = _readings(reader, src, topic, topics[topic], options)
-        stamps.append(s)
-        values.append(v)
-        ant.append(np.full(s.size, k))
-    track = _pose_track(reader, src, pose_topic, topics[pose_topic], robot, options)
-    s, v, k = np.concatenate(stamps), np.concatenate(values), np.concatenate(ant)
+def _plan_robot(src: str, topics: dict[str, str], robot: str, options: BagOptions,
+                patterns: list[TopicPattern]) -> _Robot:
+    """The robot's topics, each checked to be in the bag with a usable type."""
+    name = robot if any(p.per_robot for p in patterns) else ""
+    pose = _topic(src, topics, patterns[0].topic_for(robot),
+                  "a pose topic (Odometry, PoseStamped, PoseWithCovarianceStamped or /tf)",
+                  name)
+    _check_pose_type(src, pose, topics[pose])
+    rss = []
+    for r in options.rss_topics:
+        topic = _topic(src, topics, r.pattern.topic_for(robot),
+                       f"a reading topic (antenna {r.antenna})", name)
+        _number(src, topic, topics[topic], options)
+        r.offset_for(robot)
+        rss.append(topic)
+    return _Robot(robot, pose, rss)
+
+
+def _robot_rows(src: str, rb: _Robot, track: PoseTrack, options: BagOptions,
+                columns: dict[str, list[np.ndarray]]) -> int:
+    """One robot's rows appended to ``columns``; returns how many readings were dropped."""
+    arrays = [np.array(rows, dtype=float).reshape(-1, 2) for rows in rb.readings]
+    s = np.concatenate([np.array([r[0] for r in rows], dtype=np.int64) for rows in rb.readings])
+    v = np.concatenate([a[:, 1] for a in arrays])
+    k = np.concatenate([np.full(a.shape[0], j) for j, a in enumerate(arrays)])
+    with np.errstate(invalid="ignore"):
+        v[~np.isfinite(v) | (v < options.sensitivity_dbm)] = np.nan
     order = np.lexsort((k, s))
     s, v, k = s[order], v[order], k[order]
     if s.size == 0:
-        dropped[robot] = 0
-        return
+        return 0
     x, y, yaw, inside = interpolate(track, s)
     if not inside.any():
-        raise InputError(src, f"topic {pose_topic}", f"a pose at or before the first reading "
-                         f"of robot {robot!r} and one after it", track.describe_span(s))
-    dropped[robot] = int((~inside).sum())
+        raise InputError(src, f"topic {rb.pose_topic}", f"a pose at or before the first "
+                         f"reading of robot {rb.name!r} and one after it",
+                         track.describe_span(s))
     ants = np.array([r.antenna for r in options.rss_topics], dtype=str)
-    offs = np.array([r.offset_for(robot) for r in options.rss_topics], dtype=float)
-    columns["robot"].append(np.full(int(inside.sum()), robot, dtype=object))
+    offs = np.array([r.offset_for(rb.name) for r in options.rss_topics], dtype=float)
+    columns["robot"].append(np.full(int(inside.sum()), rb.name, dtype=object))
     columns["ns"].append(s[inside])
     columns["x"].append(x[inside])
     columns["y"].append(y[inside])
@@ -372,3 +412,4 @@ def _robot_rows(reader: Any, src: str, topics: dict[str, str], robot: str,
     columns["antenna"].append(ants[k[inside]])
     columns["offset"].append(offs[k[inside]])
     columns["rss"].append(v[inside])
+    return int((~inside).sum())

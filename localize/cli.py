@@ -2,9 +2,18 @@
 
 ::
 
-    localize-emitter LOG.csv [LOG.csv ...] [--fuse] [--map MAP] [--plan plan.yaml]
+    localize-emitter LOG [LOG ...] [--fuse] [--map MAP] [--plan plan.yaml]
                      [--estimator paper|robust] [--shadowing-db DB [--shadowing-corr M]]
                      [--level-drop-db DB] [--no-region] [--json] [--plot FILE]
+                     [--pose-topic PATTERN] [--rss-topic PATTERN:ANTENNA:OFFSET_RAD ...]
+                     [--rss-field PATH] [--robot NAME] [--pose-frame F] [--base-frame F]
+                     [--sensitivity DBM] [--typestore humble|jazzy]
+                     [--follow [--every S] [--idle S]]
+
+A LOG is the contract CSV, or a ROS 2 bag (a rosbag2 folder, SQLite3 or MCAP storage, or
+a single ``.mcap`` / ``.db3`` file) read by :func:`localize.bags.read_bag` with the topic
+flags; readings a bag holds outside its pose streams' time span are dropped, and a
+``note:`` line on stderr counts them.
 
 Every argument, the map, the plan and every log are read and validated before any output,
 so bad input ends as one stderr line (``localize-emitter: error: ...``, naming the file,
@@ -26,6 +35,12 @@ lines, the estimate, its 95 % ellipse, the region and the posterior point.  One
 
 The map is ``--map`` when given, else the plan's map, else none (then success only needs
 two lines).
+
+``--follow LOG`` (one log) re-estimates as the log grows (:mod:`localize.follow`): every
+``--every`` seconds of log time, for a bag by replaying it, for a CSV as another process
+writes it (the CSV is done when it has not grown for ``--idle`` seconds).  One line, or one
+JSON object with a ``follow`` member, per update; the last is the final estimate.  On
+Ctrl-C the last estimate is printed again as final, then exit status 130.
 """
 
 from __future__ import annotations
@@ -42,9 +57,12 @@ from geometry.commandline import cli_errors, make_parser, parse_number
 from geometry.errors import describe
 from geometry.planfile import load_plan
 
+from .bags import TYPESTORES, BagOptions, is_bag, read_bag
+from .follow import Update, follow, replay, watch_csv
 from .logs import RssLog, read_log
 from .pipeline import ESTIMATORS, Located, localize
 from .robust_solver import RobustSolver
+from .topics import TopicPattern, parse_rss_topic
 
 __all__ = ["main", "parse_args", "summary_line"]
 
@@ -59,14 +77,18 @@ FLAGS = {
     "PeakOptions.shadowing_db": "--shadowing-db",
     "PeakOptions.shadowing_corr_m": "--shadowing-corr",
     "PeakOptions.level_drop_db": "--level-drop-db",
+    "BagOptions.sensitivity_dbm": "--sensitivity",
+    "BagOptions.typestore": "--typestore",
+    "follow.every_s": "--every",
 }
 
 
 def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     """Parse and check the command line (not the files); raises InputError."""
     p = make_parser(PROG, "Estimate a concealed emitter's position from RSS logs.")
-    p.add_argument("logs", nargs="+", metavar="LOG.csv",
-                   help="RSS log(s), the contract CSV of docs/contracts.md")
+    p.add_argument("logs", nargs="+", metavar="LOG",
+                   help="RSS log(s): the contract CSV of docs/contracts.md, or a ROS 2 bag "
+                        "(a rosbag2 folder, or a .mcap or .db3 file)")
     p.add_argument("--map", default=None,
                    help="map file (native YAML, ROS map_server YAML or GeoJSON); "
                         "default: the plan's map, or none")
@@ -91,13 +113,19 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
                    help="JSON Lines, one object per result")
     p.add_argument("--plot", default=None, metavar="FILE",
                    help="write a PNG of the result (only with exactly one log, or --fuse)")
+    _add_bag_flags(p)
     a = p.parse_args(argv)
+    _check_bag_flags(a)
     a.shadowing_db = parse_number("--shadowing-db", a.shadowing_db, low=0.0)
     a.shadowing_corr = parse_number("--shadowing-corr", a.shadowing_corr, low=0.0, strict=True)
     a.level_drop_db = parse_number("--level-drop-db", a.level_drop_db, low=0.0, strict=True,
                                    allow_inf=True)
     if a.estimator not in ESTIMATORS:
         raise InputError("--estimator", "", "paper or robust", describe(a.estimator))
+    if a.follow and (len(a.logs) != 1 or a.fuse or a.plot is not None):
+        raise InputError("--follow", "", "exactly one LOG, without --fuse or --plot",
+                         f"{len(a.logs)} logs" + (", --fuse" if a.fuse else "")
+                         + (", --plot" if a.plot is not None else ""))
     if a.plot is not None:
         if len(a.logs) != 1 and not a.fuse:
             raise InputError("--plot", "", "exactly one LOG.csv with --plot, or --fuse",
@@ -109,6 +137,55 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
             raise InputError("--plot", "", "a file in an existing folder",
                              f"no folder {out.parent}")
     return a
+
+
+def _add_bag_flags(p: argparse.ArgumentParser) -> None:
+    """The flags that say what a bag's topics hold, and those of --follow."""
+    g = p.add_argument_group("ROS 2 bags (docs/contracts.md, RSS log (ROS 2 bag))")
+    g.add_argument("--pose-topic", default="/{robot}/odom", metavar="PATTERN",
+                   help="pose topic pattern: Odometry, PoseStamped, PoseWithCovarianceStamped, "
+                        "or /tf (default /{robot}/odom)")
+    g.add_argument("--rss-topic", action="append", default=None,
+                   metavar="PATTERN:ANTENNA:OFFSET_RAD",
+                   help="a reading topic, its antenna id and boresight offset (radians, or "
+                        "ROBOT=RAD,... per robot); once per antenna (default "
+                        "/{robot}/rss:omni:0)")
+    g.add_argument("--rss-field", default=None, metavar="PATH",
+                   help="the reading's field in the reading messages (a.b[0]); default: "
+                        "the data of a std_msgs number")
+    g.add_argument("--robot", default=None, metavar="NAME",
+                   help="the robot's name when no pattern holds {robot} (default: the "
+                        "bag's file name)")
+    g.add_argument("--pose-frame", default="map", help="tf: the map frame (default map)")
+    g.add_argument("--base-frame", default="base_link",
+                   help="tf: the robot's frame, may hold {robot} (default base_link)")
+    g.add_argument("--sensitivity", default="-inf", metavar="DBM",
+                   help="a bag reading below it is missing (default -inf: only NaN is)")
+    g.add_argument("--typestore", default="humble",
+                   help="message definitions for a bag that has none: humble (default) "
+                        "or jazzy")
+    f = p.add_argument_group("live mode")
+    f.add_argument("--follow", action="store_true",
+                   help="re-estimate as the log grows (one LOG); the last line is final")
+    f.add_argument("--every", default="10", metavar="S",
+                   help="log time between updates, seconds (default 10; 0: every growth)")
+    f.add_argument("--idle", default="10", metavar="S",
+                   help="a followed CSV is done after S seconds without growth (default "
+                        "10; inf: until Ctrl-C)")
+
+
+def _check_bag_flags(a: argparse.Namespace) -> None:
+    """The bag and follow flags parsed into ``a.bag`` (a BagOptions), ``a.every``, ``a.idle``."""
+    TopicPattern(a.pose_topic, source="--pose-topic")
+    rss = tuple(parse_rss_topic(t) for t in (a.rss_topic or ["/{robot}/rss:omni:0"]))
+    sensitivity = parse_number("--sensitivity", a.sensitivity, allow_inf=True)
+    if a.typestore not in TYPESTORES:
+        raise InputError("--typestore", "", "humble or jazzy", describe(a.typestore))
+    a.bag = BagOptions(pose_topic=a.pose_topic, rss_topics=rss, rss_field=a.rss_field,
+                       robot=a.robot, pose_frame=a.pose_frame, base_frame=a.base_frame,
+                       sensitivity_dbm=sensitivity, typestore=a.typestore)
+    a.every = parse_number("--every", a.every, low=0.0)
+    a.idle = parse_number("--idle", a.idle, low=0.0, allow_inf=True)
 
 
 def _fmt(v: float | None, digits: int = 3) -> str:
@@ -162,11 +239,20 @@ def _json_line(names: str | list[str], located: Located, estimator: str) -> str:
     return json.dumps(obj, allow_nan=False)
 
 
-def _read_readings(path: str) -> RssLog:
-    """A log to localize: valid, and holding at least one reading row.
+def _read_readings(path: str, bag: BagOptions) -> RssLog:
+    """A log to localize (a CSV, or a bag read with ``bag``): valid, and holding at least
+    one reading row; a bag's notes go to stderr.
 
     A header alone is bad input for the command (nothing to localize from), although
     :func:`~localize.read_log` reads it as a valid, empty log."""
+    if is_bag(path):
+        read = read_bag(path, bag)
+        for note in read.notes:
+            print(f"{PROG}: note: {note}", file=sys.stderr)
+        if len(read.log) == 0:
+            raise InputError(path, "", "at least one reading in the bag's reading topics",
+                             "no readings")
+        return read.log
     log = read_log(path)
     if len(log) == 0:
         raise InputError(path, "", "at least one reading row after the header",
@@ -179,18 +265,24 @@ def _main(argv: Sequence[str] | None = None) -> int:
     a = parse_args(argv)
     plan = load_plan(a.plan) if a.plan is not None else None
     world = load_map(a.map) if a.map is not None else (plan.world if plan is not None else None)
-    # Validate every log before any output: a bad one means nothing written.
-    logs = [_read_readings(path) for path in a.logs]
     solver = RobustSolver() if a.estimator == "robust" else None
+
+    def run(data: RssLog | list[RssLog]) -> Located:
+        return localize(data, world=world, plan=plan, estimator=a.estimator, solver=solver,
+                        shadowing_db=a.shadowing_db, shadowing_corr_m=a.shadowing_corr,
+                        level_drop_db=a.level_drop_db, region=not a.no_region)
+
+    if a.follow:
+        return _follow(a, run)
+    # Validate every log before any output: a bad one means nothing written.
+    logs = [_read_readings(path, a.bag) for path in a.logs]
     # One job per result: each log alone, or (--fuse) all logs as one emitter.
     jobs: list[tuple[str | list[str], RssLog | list[RssLog]]] = (
         [(list(a.logs), logs)] if a.fuse else list(zip(a.logs, logs)))
     out = sys.stdout
     last: Located | None = None
     for names, data in jobs:
-        last = localize(data, world=world, plan=plan, estimator=a.estimator, solver=solver,
-                        shadowing_db=a.shadowing_db, shadowing_corr_m=a.shadowing_corr,
-                        level_drop_db=a.level_drop_db, region=not a.no_region)
+        last = run(data)
         label = names if isinstance(names, str) else " + ".join(names)
         out.write((_json_line(names, last, a.estimator) if a.json
                    else summary_line(label, last, a.estimator)) + "\n")
@@ -200,6 +292,43 @@ def _main(argv: Sequence[str] | None = None) -> int:
 
         draw_located(a.plot, last, logs if a.fuse else logs[0], world=world, plan=plan,
                      title=" + ".join(a.logs))
+    return 0
+
+
+def _update_line(name: str, u: Update, estimator: str, as_json: bool) -> str:
+    """One update of --follow: the estimate line (or object) with where the log stood."""
+    located = u.result
+    assert isinstance(located, Located)  # noqa: S101 - the estimate function's type
+    if as_json:
+        obj = json.loads(_json_line(name, located, estimator))
+        obj["follow"] = {"update": u.index, "final": u.final,
+                         "log_time_s": round(u.log_time_s, 6), "readings": u.readings}
+        return json.dumps(obj, allow_nan=False)
+    head = f"[{'final' if u.final else 'update'} {u.index} t={u.log_time_s:.1f} s " \
+           f"readings={u.readings}] "
+    return head + summary_line(name, located, estimator)
+
+
+def _follow(a: argparse.Namespace, run: Any) -> int:
+    """--follow: print each update as it comes; on Ctrl-C, the last one again as final."""
+    path = a.logs[0]
+    if is_bag(path):
+        snapshots = replay(_read_readings(path, a.bag))
+    else:
+        read_log(path)  # a missing or bad file is bad input before any output
+        snapshots = watch_csv(path, idle_s=a.idle)
+    last: Update | None = None
+    try:
+        for last in follow(snapshots, run, every_s=a.every):
+            print(_update_line(path, last, a.estimator, a.json), flush=True)
+    except KeyboardInterrupt:
+        if last is not None and not last.final:
+            final = Update(last.index + 1, True, last.log_time_s, last.readings, last.result)
+            print(_update_line(path, final, a.estimator, a.json), flush=True)
+        raise
+    if last is None:
+        raise InputError(path, "", "at least one reading row after the header",
+                         "no readings (a header only)")
     return 0
 
 

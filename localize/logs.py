@@ -20,7 +20,7 @@ import numpy as np
 from geometry import InputError
 from geometry.errors import describe
 
-__all__ = ["LOG_COLUMNS", "YAW_LIMIT", "RssLog", "read_log"]
+__all__ = ["LOG_COLUMNS", "YAW_LIMIT", "RssLog", "parse_log", "read_log"]
 
 #: The contract columns of an RSS log, in the order the validation simulator writes them.
 LOG_COLUMNS = ("robot", "t", "x", "y", "yaw", "antenna", "offset", "rss_dbm")
@@ -278,6 +278,10 @@ def _read_text(path: str | os.PathLike[str], source: str) -> str:
     except OSError as exc:
         raise InputError(source, "", "a readable RSS log file",
                          " ".join((exc.strerror or str(exc)).split())) from None
+    return _decode(source, data)
+
+
+def _decode(source: str, data: bytes) -> str:
     nul = data.find(b"\x00")
     if nul >= 0:
         line = data.count(b"\n", 0, nul) + 1
@@ -372,6 +376,14 @@ def read_log(path: str | os.PathLike[str]) -> RssLog:
     source = str(path)
     with _no_gc():
         return _parse(source, _read_text(path, source))
+
+
+def parse_log(source: str, data: bytes) -> RssLog:
+    """Validate the bytes of a log as :func:`read_log` validates a file (for a reader that
+    reads the file itself, such as :func:`localize.follow.watch_csv`); ``source`` names it
+    in errors."""
+    with _no_gc():
+        return _parse(source, _decode(source, data))
 
 
 def _column_index(source: str, header: list[str], header_line: int) -> dict[str, int]:

@@ -41,7 +41,8 @@ from .investigate.command import add_investigate
 from .paper import (CONFIG_NAMES, FIGURE_NAMES, REPORT_NAME, RESULTS_NAME, Budgets, PaperStudy,
                     StageProgress, run_paper_study)
 from .runner import TaskProgress, connect_scheduler
-from .sim import Emitter, SimOptions, simulate_log, write_log
+from .sim import Emitter, SimOptions, antenna_ids, simulate_log, write_log
+from .sim.bags import BAG_FORMATS, rss_topic_flags, write_bag
 from .sweep import (CSV_NAME, MAX_WEIGHT_VECTORS, SweepRow, SweepSpec, best_row, format_row,
                     open_store, parse_grid, run_sweep, sample_weights, stored_rows,
                     write_sweep_csv)
@@ -63,6 +64,7 @@ FLAGS = {
     "SimOptions.dropout": "--dropout", "SimOptions.pose_noise_m": "--pose-noise",
     "SimOptions.heading_noise_rad": "--heading-noise", "SimOptions.laps": "--laps",
     "SimOptions.edge_step_m": "--edge-step", "simulate_log.rng": "--seed",
+    "write_streams.path": "--out",
     # paper
     "PaperStudy.trials": "--trials", "PaperStudy.seed": "--seed",
     "Budgets.maxiter_omni": "--maxiter-omni",
@@ -118,8 +120,10 @@ def _checked_out(text: str) -> Path:
 def _add_simulate(sub: Any) -> None:
     p = sub.add_parser("simulate", help="write the RSS log of one emitter for a plan",
                        description="Drive every robot of a plan once (or --laps times) around "
-                       "its patrol and write the RSS log CSV (robot,t,x,y,yaw,antenna,offset,"
-                       "rss_dbm).")
+                       "its patrol and write the RSS log: the CSV (robot,t,x,y,yaw,antenna,"
+                       "offset,rss_dbm), or a ROS 2 bag (--format sqlite3|mcap) with "
+                       "nav_msgs/Odometry on /ROBOT/odom and std_msgs/Float32 on /ROBOT/rss "
+                       "(omni) or /ROBOT/rss_a0, /ROBOT/rss_a1, ... (directional).")
     p.add_argument("--plan", required=True, help="plan.yaml written by plan-routes")
     p.add_argument("--emitter", required=True,
                    help="emitter position X,Y in metres, map frame")
@@ -142,7 +146,11 @@ def _add_simulate(sub: Any) -> None:
     p.add_argument("--turn-step-deg", default="5",
                    help="angle between readings while turning, degrees (default 5)")
     p.add_argument("--seed", default="0", help="random seed, integer >= 0 (default 0)")
-    p.add_argument("--out", required=True, help="the log CSV to write")
+    p.add_argument("--format", default="csv",
+                   help="csv (default), sqlite3 or mcap (a rosbag2 bag folder; a .mcap or "
+                        ".db3 --out writes the single storage file)")
+    p.add_argument("--out", required=True,
+                   help="the log CSV, or the bag folder (or .mcap / .db3 file), to write")
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
     p.set_defaults(run=_run_simulate)
 
@@ -171,17 +179,29 @@ def _run_simulate(a: argparse.Namespace) -> int:
     options = _sim_options(a)
     seed = parse_int("--seed", a.seed, minimum=0)
     out = Path(a.out)
-    if out.is_dir():
+    if a.format not in ("csv", *BAG_FORMATS):
+        raise InputError("--format", "", "csv, sqlite3 or mcap", describe(a.format))
+    if a.format == "csv" and out.is_dir():
         raise InputError("--out", "", "a CSV file path", f"a folder at {out}")
     plan = load_plan(a.plan)
     emitter = Emitter(ex, ey, pt_dbm=pt, freq_hz=freq)
     rows = simulate_log(plan, emitter, options, rng=seed)
-    write_log(rows, out)
+    if a.format == "csv":
+        write_log(rows, out)
+    else:
+        write_bag(rows, out, storage=a.format)
     if not a.quiet:
         rss = rows["rss_dbm"]
         heard = int((rss == rss).sum())
         print(f"wrote {len(rss)} readings ({heard} received) of {len(plan.robot_ids)} robots, "
               f"{options.laps} lap(s), to {out}")
+        if a.format != "csv":
+            omni = plan.sensing.antenna == "omni"
+            offsets = {r: dict(zip(antenna_ids(omni, len(o)), o))
+                       for r, o in zip(plan.robot_ids, plan.antenna_offsets)}
+            flags = " ".join(f"--rss-topic '{f}'" for f in rss_topic_flags(offsets))
+            print(f"read it with: localize-emitter {out} --pose-topic '/{{robot}}/odom' "
+                  f"{flags}")
     return 0
 
 
