@@ -10,7 +10,7 @@ that the bag reads back as the CSV does.  With ``--follow-every S`` it also time
 updates of :func:`localize.follow.follow` over the CSV (``--no-region`` and with region).
 
     python benchmarks/bench_read_bag.py [PLAN.yaml] [--minutes 60] [--repeat 3]
-                                        [--follow-every 60]
+                                        [--follow-every 60] [--skip-bags]
 """
 
 from __future__ import annotations
@@ -86,6 +86,7 @@ def main() -> None:
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--follow-every", type=float, default=0.0,
                     help="also time --follow updates this many log seconds apart (0: no)")
+    ap.add_argument("--skip-bags", action="store_true", help="time the CSV (and follow) only")
     args = ap.parse_args()
     plan = load_plan(args.plan)
     omni = plan.sensing.antenna == "omni"
@@ -109,7 +110,7 @@ def main() -> None:
         ts = _times(args.repeat, lambda: read_log(csv))
         print(f"| CSV | {csv.stat().st_size / 1e6:.1f} MB | {w:.1f} | {min(ts):.2f} | "
               f"{statistics.median(ts):.2f} | {len(ref)} |")
-        for storage in ("sqlite3", "mcap"):
+        for storage in () if args.skip_bags else ("sqlite3", "mcap"):
             bag = Path(tmp) / f"patrol_{storage}"
             t0 = time.perf_counter()
             write_streams(bag, storage=storage, poses=poses, readings=readings)

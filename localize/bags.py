@@ -94,7 +94,7 @@ class BagLog:
     ----------
     log
         The readings with their interpolated poses, by robot, then time, then antenna (the
-        order of ``rss_topics``); ``t`` in seconds from the earliest stamp read.
+        order of ``rss_topics``); ``t`` in seconds from the earliest reading kept.
     dropped
         Per robot, the readings outside its pose stream's time span (left out of ``log``).
     start_ns
