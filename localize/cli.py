@@ -128,7 +128,7 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
                          + (", --plot" if a.plot is not None else ""))
     if a.plot is not None:
         if len(a.logs) != 1 and not a.fuse:
-            raise InputError("--plot", "", "exactly one LOG.csv with --plot, or --fuse",
+            raise InputError("--plot", "", "exactly one LOG with --plot, or --fuse",
                              f"{len(a.logs)} logs")
         out = Path(a.plot)
         if out.is_dir():
