@@ -9,7 +9,9 @@ map, with the :class:`HalfPlane` of rising profiles, :func:`robust_evidence`) â†
 reading model of :class:`ModelOptions`; the module keeps its name) gives the 95 % credible region of every log, fix or not, and
 :func:`localize.agreement.agree` makes a fix and the region agree.  :func:`localize` runs the
 whole chain, for one log or several fused; ``localize-emitter`` (:mod:`localize.cli`) is the
-command; :func:`draw_located` draws one result.
+command; :func:`draw_located` draws one result.  :func:`read_bag` reads a ROS 2 bag into the
+same :class:`RssLog` (:class:`BagOptions`: which topics hold what), and :func:`follow`
+re-estimates as a log grows (live mode).
 
 ``localize`` imports only :mod:`geometry` from this project (never ``planner``,
 ``objectives`` or ``studies``).
@@ -19,7 +21,9 @@ from __future__ import annotations
 
 from typing import Any
 
+from .bags import BagLog, BagOptions, read_bag
 from .estimate import Estimate
+from .follow import Update, follow
 from .lines import BearingLine, HalfPlane, PeakFit
 from .logs import LOG_COLUMNS, RssLog, read_log
 from .ols import line_rows, paper_estimate, paper_solve
@@ -35,10 +39,10 @@ from .uncertainty import CHI2_2_95, cep50, ellipse95
 
 __all__ = [
     "CHI2_2_95", "ESTIMATORS", "LOG_COLUMNS",
-    "BearingLine", "Estimate", "HalfPlane", "Located", "ModelOptions", "PeakFit",
-    "PeakOptions", "Posterior", "RobustSolver", "Run", "RssLog",
-    "cep50", "choose_sides", "draw_located", "ellipse95", "fit_peaks", "line_rows",
-    "localize", "paper_estimate", "paper_lines", "paper_solve", "read_log",
+    "BagLog", "BagOptions", "BearingLine", "Estimate", "HalfPlane", "Located", "ModelOptions", "PeakFit",
+    "PeakOptions", "Posterior", "RobustSolver", "Run", "RssLog", "Update",
+    "cep50", "choose_sides", "draw_located", "ellipse95", "fit_peaks", "follow", "line_rows",
+    "localize", "paper_estimate", "paper_lines", "paper_solve", "read_bag", "read_log",
     "robust_evidence", "robust_lines", "segment_log",
 ]
 

@@ -50,7 +50,7 @@ import json
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, cast
 
 from geometry import InputError, load_map
 from geometry.commandline import cli_errors, make_parser, parse_number
@@ -297,8 +297,7 @@ def _main(argv: Sequence[str] | None = None) -> int:
 
 def _update_line(name: str, u: Update, estimator: str, as_json: bool) -> str:
     """One update of --follow: the estimate line (or object) with where the log stood."""
-    located = u.result
-    assert isinstance(located, Located)  # noqa: S101 - the estimate function's type
+    located = cast(Located, u.result)  # the estimate function is localize
     if as_json:
         obj = json.loads(_json_line(name, located, estimator))
         obj["follow"] = {"update": u.index, "final": u.final,
