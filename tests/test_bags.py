@@ -232,7 +232,10 @@ def test_pose_stamped_and_one_robot_named_by_the_bag(tmp_path) -> None:
     assert named.log.robots() == ("r7",)
 
 
-def _bad_bags(tmp_path: Path) -> dict[str, Path]:
+@pytest.fixture(scope="module")
+def bad_bags(tmp_path_factory) -> dict[str, Path]:
+    """A good one-robot bag, one whose poses start after its readings, a truncated one."""
+    tmp_path = tmp_path_factory.mktemp("bad")
     poses, readings = _streams()
     good = write_streams(tmp_path / "good.mcap", storage="mcap", poses=poses,
                          readings=readings)
@@ -268,9 +271,9 @@ def _bad_bags(tmp_path: Path) -> dict[str, Path]:
     ("offset of an unnamed robot", ["good", "--rss-topic", "/{robot}/rss:omni:r1=0"],
      ["--rss-topic: OFFSET_RAD: expected an offset for robot 'r0'"]),
 ])
-def test_bad_bags_are_one_line_naming_bag_and_topic(tmp_path, capsys, case, args,
+def test_bad_bags_are_one_line_naming_bag_and_topic(bad_bags, capsys, case, args,
                                                     needles) -> None:
-    bags = _bad_bags(tmp_path)
+    bags = bad_bags
     argv = [str(bags[args[0]]), *args[1:], "--no-region"]
     status, out, err = _run(capsys, argv)
     assert status == 2 and out == "", case
