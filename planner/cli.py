@@ -214,8 +214,9 @@ def parse_args(argv: Sequence[str] | None = None) -> Arguments:
                              "--target-tau, --max-phases, --phase-method, --laps, --speed "
                              "or --scheduler with it)", "schedule flags")
         target = load_target(a.investigate, world)
+    # plan-routes records the search's wall time (search.seconds, docs/contracts.md).
     options = DesignOptions(seed=seed, maxiter=maxiter, popsize=popsize, workers=workers,
-                            refine=a.refine)
+                            refine=a.refine, record_seconds=True)
     return Arguments(world=world, sensing=sensing, shapes=shapes, weights=weights,
                      clearance=clearance, separation=separation, options=options, out=out,
                      quiet=a.quiet, map_path=a.map, schedule=schedule,

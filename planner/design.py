@@ -82,6 +82,11 @@ class DesignOptions:
     refine_points, refine_maxiter
         Sobol points and IPOPT iterations of the casadi refinement (refine_casadi's
         defaults); studies lower them to keep their tests cheap.
+    record_seconds
+        Whether the plan's ``search`` record carries ``seconds``, the search's wall time.
+        Off by default: wall time is not reproducible, and the plans of studies (the
+        paper study's are committed and compared byte for byte) must be.  ``plan-routes``
+        turns it on.
 
     Raises
     ------
@@ -107,6 +112,7 @@ class DesignOptions:
     refine: str = "casadi"
     refine_points: int = 1500
     refine_maxiter: int = 60
+    record_seconds: bool = False
 
     def __post_init__(self) -> None:
         if self.refine not in REFINEMENTS:
@@ -303,7 +309,9 @@ def design(world: Map, shapes: Sequence[str], sensing: Sensing,
 
 def search_record(options: DesignOptions, maxiter: int, init: str, found: SearchResult,
                   f_search: float) -> dict[str, object]:
-    """``plan.yaml``'s ``search`` record of the search alone, keys in file order."""
+    """``plan.yaml``'s ``search`` record of the search alone, keys in file order
+    (``seconds``, the search's wall time, only with ``options.record_seconds``)."""
+    timing = {"seconds": round(found.seconds, 3)} if options.record_seconds else {}
     return {
         "method": "de",
         "popsize": options.popsize,
@@ -311,6 +319,7 @@ def search_record(options: DesignOptions, maxiter: int, init: str, found: Search
         "init": init,
         "generations": found.nit,
         "candidates": found.nfev,
+        **timing,
         "stop": found.message,
         "f_search": round(f_search, 9),
         "refine_status": "not run",

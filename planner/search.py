@@ -67,6 +67,9 @@ class SearchResult:
     reason
         The same in words for people: ``"DE ran its 2000 generations"``, ``"stopped
         early, best value stalled for 150 generations"``, ...
+    seconds
+        Wall time of the search, seconds (the workers' start included); depends on the
+        machine and its load, so reproducible records leave it out.
     """
 
     x: np.ndarray
@@ -76,6 +79,7 @@ class SearchResult:
     success: bool
     message: str
     reason: str = ""
+    seconds: float = 0.0
 
 
 Evaluator = Callable[[np.ndarray], "np.ndarray | float"]
@@ -267,6 +271,7 @@ def search_de(objective: PatrolObjective, *, seed: int = 0, maxiter: int = 100,
     maxiter = _check_int("maxiter", maxiter, 1)
     popsize = _check_int("popsize", popsize, 5)
     workers = _check_int("workers", workers, 1)
+    started = time.perf_counter()
     dim = objective.dimension
     per_var = max(1, math.ceil(popsize / dim))
     start_pop: str | np.ndarray = "latinhypercube"
@@ -285,7 +290,8 @@ def search_de(objective: PatrolObjective, *, seed: int = 0, maxiter: int = 100,
         scorer.close()
     message, reason = stop.outcome(res)
     return SearchResult(np.array(res.x), float(res.fun), int(res.nit), scorer.count,
-                        stop.stopped_by != "callback", message, reason)
+                        stop.stopped_by != "callback", message, reason,
+                        time.perf_counter() - started)
 
 
 class _Scorer:

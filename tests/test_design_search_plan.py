@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import pytest
 
 from geometry import Sensing, load_map
@@ -68,3 +70,19 @@ def test_summary_reads_as_what_happened():
     alone = design(WORLD, SHAPES, sensing, WEIGHTS, options=DesignOptions(**COMMON,
                                                                           refine="none"))
     assert len(alone.summary().splitlines()) == 1
+
+
+
+@pytest.mark.slow
+def test_directional_plan_is_byte_identical_whatever_workers_and_times_its_search():
+    sensing = Sensing.default("directional")
+    plans = [design(WORLD, ("sq",), sensing, WEIGHTS,
+                    options=DesignOptions(seed=3, maxiter=1, popsize=8, refine="none",
+                                          workers=workers, record_seconds=workers == 2))
+             for workers in (1, 2)]
+    assert "seconds" not in plans[0].plan.search          # studies' plans stay reproducible
+    record = plans[1].plan.search
+    assert list(record)[5:8] == ["candidates", "seconds", "stop"]
+    assert record["seconds"] == round(plans[1].search.seconds, 3) > 0.0
+    untimed = replace(plans[1].plan, search={k: v for k, v in record.items() if k != "seconds"})
+    assert dump_plan(plans[0].plan) == dump_plan(untimed)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -16,6 +17,18 @@ ROOT = Path(__file__).resolve().parents[1]
 FAST = ["--maxiter", "3", "--popsize", "16", "--quiet"]
 
 
+def _without_search_seconds(raw: bytes) -> tuple[bytes, float]:
+    """The plan's bytes without its one ``search.seconds`` entry, and that value.
+
+    The search record is a flow mapping, and the width of the number moves its line
+    breaks, so runs of white space are folded too (the only change folding can hide).
+    """
+    hits = re.findall(rb"\bseconds: ([0-9.]+),\s", raw)
+    assert len(hits) == 1, "search.seconds missing or repeated"
+    rest = re.sub(rb"\bseconds: [0-9.]+,\s", b"", raw)
+    return re.sub(rb"\s+", b" ", rest), float(hits[0])
+
+
 def run(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
     return subprocess.run([sys.executable, "-m", "planner.cli", *args], cwd=cwd,
                           capture_output=True, text=True, timeout=300)
@@ -24,20 +37,25 @@ def run(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
 @pytest.mark.slow
 @pytest.mark.parametrize("refine", ["none", "casadi"])
 def test_plan_yaml_is_byte_identical_whatever_workers(tmp_path, refine):
-    outs = []
+    outs, seconds = [], []
     for workers in ("1", "2"):
         out = tmp_path / f"w{workers}"
         proc = run([*FAST, "--refine", refine, "--seed", "7", "--workers", workers,
                     "--out", str(out)], tmp_path)
         assert proc.returncode == 0, proc.stderr
-        outs.append((out / "plan.yaml").read_bytes())
+        text, timing = _without_search_seconds((out / "plan.yaml").read_bytes())
+        outs.append(text)
+        seconds.append(timing)
+    # Byte for byte, but for search.seconds, the one field wall time sets (contracts.md).
     assert outs[0] == outs[1]
-    plan = yaml.safe_load(outs[0])
+    assert all(s > 0.0 for s in seconds)
+    plan = yaml.safe_load((tmp_path / "w1" / "plan.yaml").read_text())
     assert plan["version"] == 1 and plan["seed"] == 7
     assert plan["search"]["method"] == ("de" if refine == "none" else "de+casadi")
     assert [r["shape"] for r in plan["robots"]] == ["tri", "tri", "sq", "hex"]
     assert set(plan["objective"]) >= {"weights", "f", "alpha", "beta", "gamma", "delta", "eta",
                                       "tau"}
+
 
 
 @pytest.mark.slow
