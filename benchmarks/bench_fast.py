@@ -7,7 +7,14 @@ almost never keep every route inside the map, so a second omni row scores feasib
 populations (small patrols whose grown routes lie in M, as a converging search sees
 them).  Directional sensing is listed only when the fast evaluator supports it.
 
+``--robots 4,8,16`` prints instead, in one run, the CPU time per candidate of the
+evaluator the search uses (:func:`planner.search.population_evaluator`: the fast one where
+it computes the objective, else the GEOS reference) for each swarm size (shapes tri, tri,
+sq, hex repeated), omni and directional, on uniform candidates::
+
     python benchmarks/bench_fast.py [--populations 20] [--size 64] [--seed 0]
+    python benchmarks/bench_fast.py --robots 4,8,16 [--omni-candidates 256]
+        [--directional-candidates 8]
 """
 
 from __future__ import annotations
@@ -32,6 +39,7 @@ from bench_geometry import machine  # noqa: E402
 from geometry import Map, Sensing, load_map  # noqa: E402
 from objectives import PatrolObjective  # noqa: E402
 from objectives.fast import FastEvaluator  # noqa: E402
+from planner.search import population_evaluator  # noqa: E402
 
 SHAPES = ("tri", "tri", "sq", "hex")
 TARGET_MS = {"omni": 0.25, "directional": 1.5}
@@ -76,13 +84,46 @@ def bench(mode: str, populations: int, size: int, seed: int,
             "p90_ms": 1e3 * q[-1], "feasible": statistics.mean(share)}
 
 
+def bench_robots(sizes: list[int], counts: dict[str, int], seed: int) -> None:
+    """One markdown row per (swarm size, sensing): CPU ms per candidate, in blocks of 16
+    (the search's block size), one core."""
+    world = load_map(ROOT / "examples" / "maps" / "paper.yaml")
+    print("| robots | sensing | evaluator | candidates | CPU ms per candidate | per robot |")
+    print("|---|---|---|---|---|---|")
+    for n in sizes:
+        shapes = tuple(SHAPES[k % len(SHAPES)] for k in range(n))
+        for mode in ("omni", "directional"):
+            obj = PatrolObjective(world, shapes, Sensing.default(mode), (2.0, 1.0, 1.0, 0.25),
+                                  0.5)
+            evaluate = population_evaluator(obj)
+            name = "fast" if isinstance(evaluate, FastEvaluator) else "GEOS reference"
+            b = np.array(obj.bounds)
+            x = np.random.default_rng(seed).uniform(b[:, 0], b[:, 1],
+                                                    (counts[mode], obj.dimension)).T
+            evaluate(x[:, :min(4, x.shape[1])])          # warm-up
+            t0 = time.process_time()
+            for k in range(0, x.shape[1], 16):
+                evaluate(x[:, k:k + 16])
+            ms = (time.process_time() - t0) / x.shape[1] * 1e3
+            print(f"| {n} | {mode} | {name} | {x.shape[1]} | {ms:.3f} | {ms / n:.3f} |",
+                  flush=True)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--populations", type=int, default=20)
     parser.add_argument("--size", type=int, default=64)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--robots", default=None, help="swarm sizes, e.g. 4,8,16")
+    parser.add_argument("--omni-candidates", type=int, default=256)
+    parser.add_argument("--directional-candidates", type=int, default=8)
     args = parser.parse_args()
     print(f"machine: {machine()}")
+    if args.robots:
+        bench_robots([int(v) for v in args.robots.split(",")],
+                     {"omni": args.omni_candidates,
+                      "directional": args.directional_candidates}, args.seed)
+        return
     print("| sensing | populations x size | median per candidate | p10 | p90 | feasible share | target |")
     print("|---|---|---|---|---|---|---|")
     rows = (("omni", "omni, uniform", False), ("omni", "omni, feasible", True),

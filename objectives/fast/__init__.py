@@ -10,7 +10,11 @@ of GEOS overlays.  Its parts, one concept each:
   triangulability tables;
 - :mod:`~objectives.fast.arrangement`: the areas of T, E_r and ∪E_r;
 - :mod:`~objectives.fast.eta`: the route penalty η;
-- :mod:`~objectives.fast.green`: ∫ x dy along a segment.
+- :mod:`~objectives.fast.green`: ∫ x dy along a segment;
+- :mod:`~objectives.fast.directional`: directional sensing point by point (T, E_r), by
+  the reference's rules;
+- :mod:`~objectives.fast.directional_areas`: the directional areas by Green's theorem over
+  GEOS-noded curves, exact but slower than the reference (not used by the evaluator yet).
 """
 
 from .evaluator import FastEvaluator
