@@ -19,13 +19,25 @@ draws them), each against the GEOS reference of ``objectives.metrics``:
     the turn-turn pairs that need the angle test, the vertices of the polygonised discs on
     the boundaries of their regions, and the chords of the turn sectors.
 
-    python benchmarks/probe_directional.py [discs|hard|counts ...]
+``time``
+    CPU seconds per candidate (the first six) of the GEOS reference's metrics and of
+    ``objectives.fast.directional_areas``, with the latter's split: GEOS noding of the
+    curves, and the point tests; and the curves and pieces.
+
+``agree``
+    The largest difference, as a share of the map's area, between
+    ``objectives.fast.directional_areas`` and the reference (|T ∩ M|, |∪E ∩ M|, |∪E|,
+    |E_r|) on the shared directional geometries (``tests/geometries.py``) and the first
+    three uniform and three feasible candidates.
+
+    python benchmarks/probe_directional.py [discs|hard|counts|time|agree ...]
 """
 
 from __future__ import annotations
 
 import importlib
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -149,10 +161,72 @@ def counts() -> None:
               f"{int(cut.sum())} | {on} | {chords} |", flush=True)
 
 
+def timing() -> None:
+    obj, x = _candidates()
+    x = np.concatenate([x[:, :3], x[:, 6:9]], axis=1)
+    da = importlib.import_module("objectives.fast.directional_areas")
+    original = shapely.union_all
+    spent = {"noding": 0.0}
+
+    def timed_union(*args: object, **kwargs: object) -> object:
+        t0 = time.process_time()
+        out = original(*args, **kwargs)
+        spent["noding"] += time.process_time() - t0
+        return out
+
+    print("| candidate | reference s | Green s | of which noding s | curves | pieces |")
+    print("|---|---|---|---|---|---|")
+    for k in range(x.shape[1]):
+        patrols = obj.decode(x[:, k])
+        t0 = time.process_time()
+        obj.metrics(x[:, k])
+        t_ref = time.process_time() - t0
+        spent["noding"] = 0.0
+        da.shapely.union_all = timed_union
+        try:
+            t0 = time.process_time()
+            da.directional_areas(patrols, obj.sensing, obj.world.free)
+            t_green = time.process_time() - t0
+        finally:
+            da.shapely.union_all = original
+        pts = da.DirectionalPoints(patrols, obj.sensing)
+        curves = (da._observation_curves(pts) + da._wedge_curves(pts, 1.05 * obj.sensing.range_m)
+                  + da._disc_curves(pts))
+        seg = np.concatenate(curves)
+        noded = original(shapely.linestrings(seg), grid_size=independence.GRID)
+        pieces = len(shapely.get_coordinates(noded)) - len(shapely.get_parts(noded))
+        print(f"| {k} | {t_ref:.3f} | {t_green:.2f} | {spent['noding']:.2f} | {len(seg)} | "
+              f"{pieces} |", flush=True)
+
+
+def agree() -> None:
+    from geometries import SWARMS  # noqa: PLC0415 - the tests' shared geometries, here only
+
+    da = importlib.import_module("objectives.fast.directional_areas")
+    obj, x = _candidates()
+    free, area = obj.world.free, obj.world.area
+    cases = [(name, patrols) for name, (patrols, s) in SWARMS.items()
+             if s.antenna == "directional"]
+    cases += [(f"candidate {k}", obj.decode(x[:, k])) for k in (0, 1, 2, 6, 7, 8)]
+    print("| swarm | T ∩ M | ∪E ∩ M | ∪E | E_r (largest) |")
+    print("|---|---|---|---|---|")
+    for name, patrols in cases:
+        cov = regions.coverage(patrols, obj.sensing)
+        union = shapely.union_all(list(cov.explicit))
+        ref = [shapely.intersection(cov.joint, free).area,
+               shapely.intersection(union, free).area, union.area,
+               np.array([g.area for g in cov.explicit])]
+        got = da.directional_areas(patrols, obj.sensing, free)
+        err = [np.max(np.abs(np.asarray(got[k]) - r)) / area
+               for k, r in zip(("T_M", "U_M", "U", "E"), ref)]
+        print(f"| {name} | " + " | ".join(f"{e:.1e}" for e in err) + " |", flush=True)
+
+
 def main() -> None:
-    todo = sys.argv[1:] or ["discs", "hard", "counts"]
+    todo = sys.argv[1:] or ["discs", "hard", "counts", "time", "agree"]
     for name in todo:
-        {"discs": discs, "hard": hard, "counts": counts}[name]()
+        {"discs": discs, "hard": hard, "counts": counts, "time": timing,
+         "agree": agree}[name]()
         print()
 
 
