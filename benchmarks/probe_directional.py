@@ -30,7 +30,14 @@ draws them), each against the GEOS reference of ``objectives.metrics``:
     |E_r|) on the shared directional geometries (``tests/geometries.py``) and the first
     three uniform and three feasible candidates.
 
-    python benchmarks/probe_directional.py [discs|hard|counts|time|agree ...]
+``tt``
+    How much turn-turn pairs add: per candidate, the area of T (and of ∪E_r) that only
+    turn-turn pair regions hold, |T \\ T0| with T0 the union of the fixed-fixed and
+    turn-fixed pair regions, as a share of |T|; and the share of the turn-turn regions'
+    own area that T0 already covers.  If it is small, a fast evaluator need bring in the
+    256-gon chords only where T0 leaves a gap.
+
+    python benchmarks/probe_directional.py [discs|hard|counts|time|agree|tt ...]
 """
 
 from __future__ import annotations
@@ -222,11 +229,37 @@ def agree() -> None:
         print(f"| {name} | " + " | ".join(f"{e:.1e}" for e in err) + " |", flush=True)
 
 
+def turn_turn_share() -> None:
+    obj, x = _candidates()
+    sensing = obj.sensing
+    print("| candidate | |T \\ T0| / |T| | |∪E \\ ∪E0| / |∪E| | |TT ∩ T0| / |TT| |")
+    print("|---|---|---|---|")
+    for k in range(x.shape[1]):
+        obs = observations(obj.decode(x[:, k]), sensing)
+        src = regions._sources(obs)
+        tree = shapely.STRtree(src.polygons)
+        i, j = tree.query(src.polygons, predicate="intersects")
+        keep = i < j
+        i, j = i[keep], j[keep]
+        reg = independence.source_pair_regions(src.polygons, src.is_turn, src.direction,
+                                               src.apex, src.sweeps, i, j, sensing.theta_min,
+                                               sensing.range_m)
+        tt = src.is_turn[i] & src.is_turn[j]
+        same = src.robot[i] == src.robot[j]
+        union = regions.union
+        t_all, t0, t_tt = union(reg), union(reg[~tt]), union(reg[tt])
+        e_all, e0 = union(reg[same]), union(reg[same & ~tt])
+        share = (t_all.area - t0.area) / t_all.area
+        e_share = (e_all.area - e0.area) / e_all.area if e_all.area else 0.0
+        covered = shapely.intersection(t_tt, t0, grid_size=independence.GRID).area / t_tt.area
+        print(f"| {k} | {share:.2e} | {e_share:.2e} | {covered:.4f} |", flush=True)
+
+
 def main() -> None:
-    todo = sys.argv[1:] or ["discs", "hard", "counts", "time", "agree"]
+    todo = sys.argv[1:] or ["discs", "hard", "counts", "time", "agree", "tt"]
     for name in todo:
         {"discs": discs, "hard": hard, "counts": counts, "time": timing,
-         "agree": agree}[name]()
+         "agree": agree, "tt": turn_turn_share}[name]()
         print()
 
 
