@@ -38,7 +38,7 @@ from typing import Any
 import numpy as np
 import shapely
 from scipy.sparse.csgraph import connected_components
-from shapely.geometry import MultiPolygon, Polygon
+from shapely.geometry import Polygon
 
 from geometry import InputError, Map, Sensing
 from geometry.commandline import ignore_interrupts, stop_workers
@@ -348,7 +348,17 @@ def _voronoi(world: Map, n: int, make: Callable[[shapely.Geometry, int], _PhaseJ
         job = job or make(shapely.buffer(cell, 4 * margin + 1.0), k) or make(world.free, k)
         if job is not None:
             jobs.append(job)
-    return run(jobs)
+    plans = run(jobs)
+    # A design that ends with routes breaking the rules (η > 0; the cell was too tight for
+    # the search) is planned again on the whole map; if that fails too, the phase is left out
+    # (no robot could drive it).
+    again = [k for k, p in enumerate(plans) if p.metrics.eta != 0.0]
+    if again:
+        retry = [(k, make(world.free, len(cells) + k)) for k in again]
+        retry = [(k, j) for k, j in retry if j is not None]
+        for (k, _), p in zip(retry, run([j for _, j in retry])):
+            plans[k] = p
+    return [p for p in plans if p.metrics.eta == 0.0]
 
 
 def _residual(world: Map, n: int, make: Callable[[shapely.Geometry, int], _PhaseJob | None],

@@ -131,6 +131,29 @@ def test_auto_short_of_the_target_keeps_the_best_with_a_note(hall):
     assert "below the target" in s.notes[0]
 
 
+def test_a_voronoi_phase_that_breaks_the_rules_is_planned_again(hall, monkeypatch):
+    import dataclasses
+
+    import planner.schedule as schedule_module
+
+    real = schedule_module._design_phase
+    calls: list[int] = []
+
+    def first_one_infeasible(job):
+        plan = real(job)
+        calls.append(job.options.seed)
+        if len(calls) == 1:
+            return dataclasses.replace(plan, metrics=dataclasses.replace(plan.metrics, eta=100.0))
+        return plan
+
+    monkeypatch.setattr(schedule_module, "_design_phase", first_one_infeasible)
+    s = plan_schedule(hall, ["sq"], OMNI, DEFAULT_WEIGHTS, options=TINY,
+                      schedule=ScheduleOptions(phases=2, method="voronoi"))
+    # Two cells, then the broken one again on the whole map with a seed of its own.
+    assert len(calls) == 3 and len(set(calls)) == 3
+    assert len(s.phases) == 2 and all(p.metrics.eta == 0.0 for p in s.phases)
+
+
 def test_order_phases_takes_the_shortest_path(two_phases):
     p0, p1 = two_phases.phases
     assert order_phases([p0, p1, p0]) in ([0, 2, 1], [1, 0, 2], [2, 0, 1], [1, 2, 0])
