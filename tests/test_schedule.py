@@ -165,3 +165,26 @@ def test_a_swarm_that_fits_nowhere_is_refused():
         plan_schedule(tiny, ["hex"], OMNI, DEFAULT_WEIGHTS, options=TINY,
                       schedule=ScheduleOptions(phases=2))
     assert info.value.field == "shapes"
+
+
+@pytest.mark.slow
+def test_voronoi_cells_on_a_dask_cluster_give_the_local_schedule(hall):
+    distributed = pytest.importorskip("distributed")
+    opts = ScheduleOptions(phases=2, method="voronoi")
+    local = plan_schedule(hall, ["tri", "sq"], OMNI, DEFAULT_WEIGHTS, options=TINY, schedule=opts)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None, silence_logs=50) as cluster:
+        with distributed.Client(cluster) as client:
+            remote = plan_schedule(hall, ["tri", "sq"], OMNI, DEFAULT_WEIGHTS, options=TINY,
+                                   schedule=opts, scheduler=client)
+    assert dump_schedule(remote) == dump_schedule(local)
+
+
+@pytest.mark.slow
+def test_an_unreachable_dask_scheduler_is_named():
+    hall = map_from_polygons([[0, 0], [40, 0], [40, 12], [0, 12]], source="hall")
+    with pytest.raises(InputError) as info:
+        plan_schedule(hall, ["sq"], OMNI, DEFAULT_WEIGHTS, options=TINY,
+                      schedule=ScheduleOptions(phases=2, method="voronoi"),
+                      scheduler="tcp://127.0.0.1:1")
+    assert info.value.field == "address" and "127.0.0.1:1" in str(info.value)
