@@ -131,6 +131,29 @@ def test_auto_short_of_the_target_keeps_the_best_with_a_note(hall):
     assert "below the target" in s.notes[0]
 
 
+def test_a_voronoi_phase_that_breaks_the_rules_is_planned_again(hall, monkeypatch):
+    import dataclasses
+
+    import planner.schedule as schedule_module
+
+    real = schedule_module._design_phase
+    calls: list[int] = []
+
+    def first_one_infeasible(job):
+        plan = real(job)
+        calls.append(job.options.seed)
+        if len(calls) == 1:
+            return dataclasses.replace(plan, metrics=dataclasses.replace(plan.metrics, eta=100.0))
+        return plan
+
+    monkeypatch.setattr(schedule_module, "_design_phase", first_one_infeasible)
+    s = plan_schedule(hall, ["sq"], OMNI, DEFAULT_WEIGHTS, options=TINY,
+                      schedule=ScheduleOptions(phases=2, method="voronoi"))
+    # Two cells, then the broken one again on the whole map with a seed of its own.
+    assert len(calls) == 3 and len(set(calls)) == 3
+    assert len(s.phases) == 2 and all(p.metrics.eta == 0.0 for p in s.phases)
+
+
 def test_order_phases_takes_the_shortest_path(two_phases):
     p0, p1 = two_phases.phases
     assert order_phases([p0, p1, p0]) in ([0, 2, 1], [1, 0, 2], [2, 0, 1], [1, 2, 0])
@@ -142,3 +165,26 @@ def test_a_swarm_that_fits_nowhere_is_refused():
         plan_schedule(tiny, ["hex"], OMNI, DEFAULT_WEIGHTS, options=TINY,
                       schedule=ScheduleOptions(phases=2))
     assert info.value.field == "shapes"
+
+
+@pytest.mark.slow
+def test_voronoi_cells_on_a_dask_cluster_give_the_local_schedule(hall):
+    distributed = pytest.importorskip("distributed")
+    opts = ScheduleOptions(phases=2, method="voronoi")
+    local = plan_schedule(hall, ["tri", "sq"], OMNI, DEFAULT_WEIGHTS, options=TINY, schedule=opts)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None, silence_logs=50) as cluster:
+        with distributed.Client(cluster) as client:
+            remote = plan_schedule(hall, ["tri", "sq"], OMNI, DEFAULT_WEIGHTS, options=TINY,
+                                   schedule=opts, scheduler=client)
+    assert dump_schedule(remote) == dump_schedule(local)
+
+
+@pytest.mark.slow
+def test_an_unreachable_dask_scheduler_is_named():
+    hall = map_from_polygons([[0, 0], [40, 0], [40, 12], [0, 12]], source="hall")
+    with pytest.raises(InputError) as info:
+        plan_schedule(hall, ["sq"], OMNI, DEFAULT_WEIGHTS, options=TINY,
+                      schedule=ScheduleOptions(phases=2, method="voronoi"),
+                      scheduler="tcp://127.0.0.1:1")
+    assert info.value.field == "address" and "127.0.0.1:1" in str(info.value)
