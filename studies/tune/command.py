@@ -55,7 +55,7 @@ def add_tune(sub: Any) -> None:
                    help="finished trials (tasks) the study ends with, counting those of "
                         "every process sharing the storage")
     p.add_argument("--sampler", default="tpe",
-                   help="tpe (multivariate TPE, default) or cmaes (CMA-ES; needs the cmaes "
+                   help="tpe (multivariate TPE, default) or cmaes (CMA-ES, from the cmaes "
                         "package)")
     p.add_argument("--seed", default="0", help="the sampler's seed (default 0)")
     p.add_argument("--storage", default=None,
