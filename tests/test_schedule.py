@@ -188,3 +188,39 @@ def test_an_unreachable_dask_scheduler_is_named():
                       schedule=ScheduleOptions(phases=2, method="voronoi"),
                       scheduler="tcp://127.0.0.1:1")
     assert info.value.field == "address" and "127.0.0.1:1" in str(info.value)
+
+
+def test_a_version_2_plan_is_simulated_phase_by_phase(two_phases, tmp_path, capsys):
+    import json
+    import math
+
+    from localize.cli import main as localize_main
+    from studies.sim.simulate import Emitter, SimOptions, simulate_log, write_log
+
+    path = tmp_path / "plan.yaml"
+    path.write_text(dump_schedule(two_phases))
+    plan = load_plan(path)
+    centre = np.mean([p.centroid for p in plan.phases[1].patrols], axis=0)
+    log = simulate_log(plan, Emitter(*centre), SimOptions(laps=2), rng=0)
+    for k, rid in enumerate(plan.robot_ids):
+        rows = log["robot"] == rid
+        assert np.all(np.diff(log["t"][rows]) > 0)
+        xy = np.stack([log["x_true"][rows], log["y_true"][rows]], axis=-1)
+        # Every vertex of its route in each phase, and every corner of its transit.
+        (move,) = [t for t in plan.transits if t.robot == rid]
+        for point in [*plan.phases[0].patrols[k].waypoints, *plan.phases[1].patrols[k].waypoints,
+                      *move.waypoints]:
+            assert np.min(np.hypot(*(xy - point).T)) < 1e-9
+        # Phase 0 first (two laps), then the transit, then phase 1: the drive ends where
+        # phase 1's route starts, facing its first edge.
+        assert np.allclose(xy[0], plan.phases[0].patrols[k].waypoints[0], atol=1e-12)
+        assert np.allclose(xy[-1], plan.phases[1].patrols[k].waypoints[0], atol=1e-12)
+        assert log["yaw_true"][rows][-1] == pytest.approx(
+            plan.phases[1].patrols[k].headings[0], abs=1e-9)
+    # The whole mission's log goes through the localizer with its plan.
+    write_log(log, tmp_path / "log.csv")
+    assert localize_main([str(tmp_path / "log.csv"), "--plan", str(path), "--no-region",
+                          "--json"]) == 0
+    got = json.loads(capsys.readouterr().out.splitlines()[-1])
+    # An emitter amid phase 1's routes: the transits' lines do not spoil its fix.
+    assert got["success"] and math.hypot(got["x"] - centre[0], got["y"] - centre[1]) < 0.5

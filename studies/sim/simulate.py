@@ -8,7 +8,10 @@ One call of :func:`simulate_log` drives each robot of a :class:`geometry.planfil
 ``laps`` times around its patrol (clockwise from vertex 0,
 :func:`studies.sim.traversal.traverse`: by default a reading every 0.1 m along each edge,
 ends included, and every 5° while turning in place at a vertex; ``edge_step_m`` and
-``turn_step_rad`` change the steps) and returns one row per (pose, antenna).
+``turn_step_rad`` change the steps) and returns one row per (pose, antenna).  For a
+schedule (plan.yaml version 2) each robot drives its whole mission instead: its laps of
+phase 0, its transit to phase 1 (:func:`studies.sim.traversal.traverse_path`), its laps of
+phase 1, and so on, on one clock.
 :func:`write_log` writes the rows as the contract CSV of ``docs/contracts.md``,
 ``robot,t,x,y,yaw,antenna,offset,rss_dbm``.
 
@@ -82,7 +85,7 @@ from geometry.planfile import PlanFile
 from .channel import ShadowingField, emitter_off
 from .checks import finite_number
 from .rf import received_power_dbm, wavelength, wrap_angle
-from .traversal import DEFAULT_EDGE_STEP, DEFAULT_TURN_STEP, antenna_ids, traverse
+from .traversal import DEFAULT_EDGE_STEP, DEFAULT_TURN_STEP, antenna_ids, traverse, traverse_path
 
 __all__ = ["LOG_COLUMNS", "TRUTH_COLUMNS", "Emitter", "SimOptions", "simulate_log", "write_log"]
 
@@ -259,6 +262,35 @@ def _drive(patrol: Patrol, options: SimOptions, field: ShadowingField | None) ->
     return _Path(x, y, yaw, t, shadow)
 
 
+def _drive_mission(plan: PlanFile, k: int, options: SimOptions,
+                   field: ShadowingField | None) -> _Path:
+    """Robot ``k``'s true path through a schedule (plan.yaml version 2): ``laps`` loops of
+    its route in each phase, and between phases its transit, turning in place from the
+    heading it ends a lap with to the transit's first leg and from the last leg to the next
+    route's first edge."""
+    rid = plan.robot_ids[k]
+    steps = dict(edge_step=options.edge_step_m, turn_step=options.turn_step_rad)
+    parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+    for i, phase in enumerate(plan.phases):
+        patrol = phase.patrols[k]
+        poses = traverse(patrol, **steps)
+        parts.append((np.tile(poses.x, options.laps), np.tile(poses.y, options.laps),
+                      np.tile(poses.yaw, options.laps)))
+        if i + 1 == len(plan.phases):
+            break
+        moves = [t for t in plan.transits if t.robot == rid and t.from_phase == i]
+        if not moves:
+            raise InputError(plan.source, "transits", f"a transit of {rid} from phase {i}",
+                             "none")
+        drive = traverse_path(moves[0].waypoints, float(patrol.headings[0]),
+                              float(plan.phases[i + 1].patrols[k].headings[0]), **steps)
+        parts.append((drive.x, drive.y, drive.yaw))
+    x, y, yaw = (np.concatenate([p[j] for p in parts]) for j in range(3))
+    t = _timestamps(x, y, yaw, options)
+    shadow = field(np.stack([x, y], axis=-1)) if field is not None else np.zeros_like(x)
+    return _Path(x, y, yaw, t, shadow)
+
+
 def _readings(path: _Path, off: np.ndarray, silent: np.ndarray, emitter: Emitter, gain: float,
               options: SimOptions, noise_rng: np.random.Generator) -> np.ndarray:
     """(poses, antennas) readings in dBm along ``path``, NaN where missing."""
@@ -365,7 +397,9 @@ def simulate_log(plan: PlanFile, emitter: Emitter, options: SimOptions = SimOpti
     gain = 0.0 if omni else float(plan.sensing.gain_dbi)
     field = (ShadowingField(options.shadowing_db, options.shadowing_corr_m, shadow_rng)
              if options.shadowing_db > 0 else None)
-    paths = [_drive(patrol, options, field) for patrol in plan.patrols]
+    paths = ([_drive_mission(plan, k, options, field) for k in range(len(plan.robot_ids))]
+             if len(plan.phases) > 1 else
+             [_drive(patrol, options, field) for patrol in plan.patrols])
     # The emitter's on/off chain is one process on the common clock.
     off_all = emitter_off(np.concatenate([p.t for p in paths]), options.dropout, drop_rng)
 

@@ -22,7 +22,8 @@ from geometry import Patrol
 
 from .rf import wrap_angle
 
-__all__ = ["DEFAULT_EDGE_STEP", "DEFAULT_TURN_STEP", "Poses", "antenna_ids", "traverse"]
+__all__ = ["DEFAULT_EDGE_STEP", "DEFAULT_TURN_STEP", "Poses", "antenna_ids", "traverse",
+           "traverse_path"]
 
 #: Largest spacing of readings along an edge, metres (the protocol's 0.1 m).
 DEFAULT_EDGE_STEP = 0.1
@@ -166,6 +167,66 @@ def traverse(
         arr.setflags(write=False)
     x, y, yaw, seg, kind, elem = arrays
     return Poses(x, y, yaw, seg.astype(np.intp), kind, elem.astype(np.intp), 2 * n)
+
+
+def traverse_path(waypoints: np.ndarray, start_yaw: float, end_yaw: float, *,
+                  edge_step: float = DEFAULT_EDGE_STEP,
+                  turn_step: float = DEFAULT_TURN_STEP) -> Poses:
+    """The reading poses of a drive along an open polyline (a transit between phases).
+
+    The robot stands at ``waypoints[0]`` facing ``start_yaw``, turns in place to the first
+    leg, drives it, turns at each corner, and at the last waypoint turns to ``end_yaw``;
+    every turn the shorter way round.  Steps as in :func:`traverse`; legs of zero length
+    are skipped.
+
+    Returns
+    -------
+    Poses
+        Turn, leg, turn, …, leg, turn (``element`` is the leg or corner index).
+
+    Examples
+    --------
+    An L-shaped drive from facing east: no first turn, a 90° left turn at the corner, and
+    a last turn to face west.
+
+    >>> poses = traverse_path(np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]), 0.0, np.pi)
+    >>> [str(k) for k in poses.kind[np.r_[0, np.flatnonzero(np.diff(poses.segment)) + 1]]]
+    ['turn', 'edge', 'turn', 'edge', 'turn']
+    >>> round(float(poses.yaw[-1]), 6), poses.n_segments
+    (-3.141593, 5)
+    """
+    edge_step = _check_step("edge_step", edge_step)
+    turn_step = _check_step("turn_step", turn_step)
+    w = np.asarray(waypoints, dtype=float)
+    legs = np.diff(w, axis=0)
+    keep = np.hypot(*legs.T) > 0
+    starts, legs = w[:-1][keep], legs[keep]
+    headings = np.arctan2(legs[:, 1], legs[:, 0])
+    yaws = [float(start_yaw), *headings.tolist(), float(end_yaw)]
+    corners = [w[0], *(starts[1:] if len(starts) else []), w[-1]]
+    xs, ys, yw, segs, kinds, elems = [], [], [], [], [], []
+
+    def add(x: np.ndarray, y: np.ndarray, yaw: np.ndarray, kind: str, element: int) -> None:
+        xs.append(x), ys.append(y), yw.append(yaw), kinds.append(np.full(len(x), kind))
+        segs.append(np.full(len(x), len(segs))), elems.append(np.full(len(x), element))
+
+    for k in range(len(legs) + 1):
+        a, b = yaws[k], yaws[k + 1]
+        turn = float(wrap_angle(b - a))
+        m = _count(abs(turn), turn_step)
+        yaw = np.asarray(wrap_angle(a + turn * np.linspace(0.0, 1.0, m)))
+        c = corners[k]
+        add(np.full(m, c[0]), np.full(m, c[1]), yaw, "turn", k)
+        if k < len(legs):
+            m = _count(float(np.hypot(*legs[k])), edge_step)
+            t = np.linspace(0.0, 1.0, m)
+            add(starts[k][0] + t * legs[k][0], starts[k][1] + t * legs[k][1],
+                np.full(m, headings[k]), "edge", k)
+    arrays = [np.concatenate(part) for part in (xs, ys, yw, segs, kinds, elems)]
+    for arr in arrays:
+        arr.setflags(write=False)
+    x, y, yaw, seg, kind, elem = arrays
+    return Poses(x, y, yaw, seg.astype(np.intp), kind, elem.astype(np.intp), len(segs))
 
 
 def antenna_ids(omni: bool, n: int) -> list[str]:
