@@ -64,12 +64,15 @@ def _draw_context(ax: Axes, logs: Sequence[RssLog], world: Map | None,
         xs += [x0, x1]
         ys += [y0, y1]
     if plan is not None:
-        for k, (rid, patrol) in enumerate(zip(plan.robot_ids, plan.patrols)):
-            w = np.asarray(patrol.waypoints, dtype=float)
-            w = np.vstack([w, w[:1]])
-            ax.plot(w[:, 0], w[:, 1], "-", lw=1.5, label=f"route {rid}",
-                    color=ROUTE_COLOURS[k % len(ROUTE_COLOURS)])
-            ax.plot(w[0, 0], w[0, 1], "o", ms=4, color="k")
+        # Every phase of a schedule (version 2), one colour per robot, labelled once.
+        routes = [ph.patrols for ph in plan.phases] or [plan.patrols]
+        for i, patrols in enumerate(routes):
+            for k, (rid, patrol) in enumerate(zip(plan.robot_ids, patrols)):
+                w = np.asarray(patrol.waypoints, dtype=float)
+                w = np.vstack([w, w[:1]])
+                ax.plot(w[:, 0], w[:, 1], "-", lw=1.5, label=f"route {rid}" if i == 0 else None,
+                        color=ROUTE_COLOURS[k % len(ROUTE_COLOURS)])
+                ax.plot(w[0, 0], w[0, 1], "o", ms=4, color="k")
         return xs, ys
     tracks = [(k, log, rid) for k, log in enumerate(logs) for rid in log.robots()]
     for j, (k, log, rid) in enumerate(tracks):
