@@ -24,6 +24,7 @@ from geometry.maps import load_map, load_ros_map
 from geometry.maps.condition import condition_map, round_geometry, simplify_inward
 from planner import cli
 
+from _plan_bytes import without_search_seconds
 from mapfiles import EXAMPLES, assert_map_error, write_ros
 
 DEPOT = Path(__file__).resolve().parent / "data" / "maps" / "depot.yaml"
@@ -301,7 +302,9 @@ def test_plan_yaml_map_block_is_rounded_and_inside(tmp_path: Path) -> None:
     again = tmp_path / "again"
     assert cli.main(["--map", str(path), "--shapes", "sq", "--maxiter", "1", "--popsize", "5",
                      "--refine", "none", "--quiet", "--clearance", "0.2", "--out", str(again)]) == 0
-    assert (again / "plan.yaml").read_text() == text      # same seed, same bytes
+    # Same seed, same bytes (but for the search's wall time).
+    assert (without_search_seconds((again / "plan.yaml").read_bytes())[0]
+            == without_search_seconds(text.encode())[0])
 
 
 def test_ros_map_where_nothing_fits_is_exit_2(tmp_path: Path,

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import re
 import signal
 import subprocess
 import sys
@@ -13,20 +12,10 @@ from pathlib import Path
 import pytest
 import yaml
 
+from _plan_bytes import without_search_seconds
+
 ROOT = Path(__file__).resolve().parents[1]
 FAST = ["--maxiter", "3", "--popsize", "16", "--quiet"]
-
-
-def _without_search_seconds(raw: bytes) -> tuple[bytes, float]:
-    """The plan's bytes without its one ``search.seconds`` entry, and that value.
-
-    The search record is a flow mapping, and the width of the number moves its line
-    breaks, so runs of white space are folded too (the only change folding can hide).
-    """
-    hits = re.findall(rb"\bseconds: ([0-9.]+),\s", raw)
-    assert len(hits) == 1, "search.seconds missing or repeated"
-    rest = re.sub(rb"\bseconds: [0-9.]+,\s", b"", raw)
-    return re.sub(rb"\s+", b" ", rest), float(hits[0])
 
 
 def run(args: list[str], cwd: Path) -> subprocess.CompletedProcess:
@@ -43,7 +32,7 @@ def test_plan_yaml_is_byte_identical_whatever_workers(tmp_path, refine):
         proc = run([*FAST, "--refine", refine, "--seed", "7", "--workers", workers,
                     "--out", str(out)], tmp_path)
         assert proc.returncode == 0, proc.stderr
-        text, timing = _without_search_seconds((out / "plan.yaml").read_bytes())
+        text, timing = without_search_seconds((out / "plan.yaml").read_bytes())
         outs.append(text)
         seconds.append(timing)
     # Byte for byte, but for search.seconds, the one field wall time sets (contracts.md).

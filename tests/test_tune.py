@@ -32,7 +32,7 @@ from studies.cli import main
 from studies.sweep import SweepSpec, WeightSummary, summary_rank, summary_score
 from studies.tune import (PARAMS, TuneSpec, open_storage, open_tune_study, run_tune,
                           storage_url)
-from tests._study_tasks import LoggedTuneTask
+from _study_tasks import LoggedTuneTask
 
 ROOT = Path(__file__).resolve().parents[1]
 SQUARE = [[0, 0], [20, 0], [20, 20], [0, 20]]
@@ -208,7 +208,7 @@ import sys
 from geometry import Sensing, map_from_polygons
 from studies.sweep import SweepSpec
 from studies.tune import TuneSpec, open_storage, open_tune_study, run_tune
-from tests._study_tasks import LoggedTuneTask
+from _study_tasks import LoggedTuneTask
 url, log, budget, seconds = sys.argv[1], sys.argv[2], int(sys.argv[3]), float(sys.argv[4])
 problem = SweepSpec(map_from_polygons([[0, 0], [20, 0], [20, 20], [0, 20]]), ("sq", "tri"),
                     Sensing.default("omni"), weights=((1, 1, 1, 1),), seeds=(0,), trials=2,
