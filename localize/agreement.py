@@ -1,6 +1,6 @@
 """How a fix from lines and the posterior of the readings are made to agree: a fix
-outside the credible region is not a fix, and a kept fix's 95 % ellipse holds at least
-95 % of the posterior."""
+outside the credible region is not a fix, and a kept fix's 95 % ellipse holds 95 % of
+the posterior."""
 
 from __future__ import annotations
 
@@ -43,10 +43,17 @@ def agree(estimate: Estimate, post: Posterior) -> Estimate:
         With ``region``, ``region_area_m2`` and ``posterior`` set.  A successful fix
         stays one only when its 95 % ellipse reaches the credible region (the two
         statements of where the emitter is overlap); else ``success`` is False with the
-        reason.  A kept fix reports the lines' covariance, grown (never shrunk) until its
-        95 % ellipse about the fix holds 95 % of the posterior's mass
-        (:func:`ellipse_scale`): the two statements then agree, and neither evidence is
-        overstated.
+        reason.  A kept fix reports the lines' covariance scaled (grown or shrunk) so
+        that its 95 % ellipse about the fix holds 95 % of the posterior's mass
+        (:func:`ellipse_scale`): the ellipse says what the posterior of all the readings
+        says, in the shape of the lines' covariance.
+
+    Notes
+    -----
+    Growing only (the rule of sessions 5–7) reported the larger of two 95 % statements,
+    the lines' and the posterior's: it held the truth in 98–100 % of the protocol's fixes
+    where either alone held it in about 95 % (``docs/notes-localize.md``, "The ellipse
+    of a kept fix").
     """
     out = replace(estimate, region=post.region, region_area_m2=post.region_area_m2,
                   posterior=post.summary())
@@ -64,18 +71,37 @@ def agree(estimate: Estimate, post: Posterior) -> Estimate:
     return replace(out, covariance=cov, ellipse95=ell, cep50_m=cep)
 
 
+#: Points per cell side over which :func:`ellipse_scale` spreads a cell's mass.
+SUBCELLS = 4
+
+
 def ellipse_scale(post: Posterior, centre: np.ndarray, cov: np.ndarray,
-                  level: float = 0.95) -> float:
-    """The factor (>= 1) by which ``cov`` must grow for its ``level`` ellipse about
-    ``centre`` to hold ``level`` of the posterior's mass: the weighted ``level``-quantile
-    of the cells' Mahalanobis distances over the χ²(2) quantile."""
+                  level: float = 0.95, *, grow_only: bool = False) -> float:
+    """The factor by which ``cov`` must be multiplied for its ``level`` ellipse about
+    ``centre`` to hold ``level`` of the posterior's mass (at least 1 with
+    ``grow_only``); 1 when ``cov`` is singular or the factor is not finite or positive.
+
+    Notes
+    -----
+    The weighted ``level``-quantile of the Mahalanobis distances over the χ²(2)
+    quantile, each cell's mass spread evenly over :data:`SUBCELLS` × :data:`SUBCELLS`
+    points of it (the cell as a uniform square, as :func:`posterior_covariance` counts
+    it): a directional fix's ellipse spans a few of the finest 2 cm cells, where cell
+    centres alone would put the quantile a cell's width off.
+    """
     try:
         inv = np.linalg.inv(0.5 * (cov + cov.T))
     except np.linalg.LinAlgError:
         return 1.0
-    d = post.centers - centre
+    off = (np.arange(SUBCELLS) + 0.5) / SUBCELLS - 0.5
+    ox, oy = np.meshgrid(off, off)
+    grid = np.stack([ox.ravel(), oy.ravel()], axis=-1)
+    d = (post.centers[:, None, :] - centre + post.sizes[:, None, None] * grid).reshape(-1, 2)
+    mass = np.repeat(post.mass / grid.shape[0], grid.shape[0])
     m2 = np.einsum("ij,jk,ik->i", d, inv, d)
     order = np.argsort(m2, kind="stable")
-    k = int(np.searchsorted(np.cumsum(post.mass[order]), level * (1.0 - 1e-12)))
+    k = int(np.searchsorted(np.cumsum(mass[order]), level * (1.0 - 1e-12)))
     need = float(m2[order[min(k, order.size - 1)]]) / CHI2_2_95
-    return max(1.0, need) if np.isfinite(need) else 1.0
+    if not (np.isfinite(need) and need > 0.0):
+        return 1.0
+    return max(1.0, need) if grow_only else need

@@ -130,7 +130,9 @@ def localize(logs: RssLog | Sequence[RssLog], *, world: Map | BaseGeometry | Non
         their run (:func:`localize.peaks.robust_evidence`).
     shadowing_db, shadowing_corr_m
         Expected shadowing of the environment (robust fits, :class:`localize.PeakOptions`):
-        0 dB, the default, assumes none.
+        0 dB, the default, assumes none.  With ``region``, when the posterior's residual
+        check finds more shadowing than this, the lines are fitted again expecting what
+        it found (their standard errors then carry it).
     level_drop_db
         The robust fits' level check (:class:`localize.PeakOptions`); ``inf`` switches it
         off, and then the posterior also gives each robot its own unknown level (the
@@ -191,15 +193,27 @@ def localize(logs: RssLog | Sequence[RssLog], *, world: Map | BaseGeometry | Non
     if estimator == "paper":
         lines = _distinct([paper_lines(log, rs) for log, rs in zip(group, runs_of)], many)
         return Located(paper_estimate(lines, world), lines, runs)
-    evidence = [robust_evidence(log, rs, options, weak=weak, ranges=ranges)
-                for log, rs in zip(group, runs_of)]
-    lines = _distinct([ev[0] for ev in evidence], many)
-    halfplanes = _distinct([ev[1] for ev in evidence], many)
     if solver is None:
         solver = RobustSolver()
-    estimate = solver.solve(lines, world, halfplanes)
+
+    def solve(opts: PeakOptions) -> tuple[Estimate, list[BearingLine]]:
+        evidence = [robust_evidence(log, rs, opts, weak=weak, ranges=ranges)
+                    for log, rs in zip(group, runs_of)]
+        found = _distinct([ev[0] for ev in evidence], many)
+        bounds = _distinct([ev[1] for ev in evidence], many)
+        return solver.solve(found, world, bounds), found
+
+    estimate, lines = solve(options)
     if region:
-        estimate = with_region(estimate, group, world, _model_options(options), lines)
+        post = posterior(group, world, options=_model_options(options),
+                         seeds=_seeds(estimate, lines))
+        if post.shadowing_db > options.shadowing_db:
+            # The readings showed shadowing the fits did not expect: the lines are fitted
+            # again expecting it, so that their standard errors (and the tests that use
+            # them) carry it too (docs/notes-localize.md, "Shadowing found by the
+            # posterior").
+            estimate, lines = solve(replace(options, shadowing_db=post.shadowing_db))
+        estimate = agree(estimate, post)
     return Located(estimate, lines, runs)
 
 
@@ -224,10 +238,17 @@ def with_region(estimate: Estimate, logs: Sequence[RssLog], world: Map | BaseGeo
     """``estimate`` with the posterior of the readings attached and made to agree with it
     (:func:`localize.posterior.posterior`, seeded at the estimate's point and where the
     lines cross, :func:`crossings`; :func:`localize.agreement.agree`)."""
+    return agree(estimate, posterior(logs, world, options=options,
+                                     seeds=_seeds(estimate, lines)))
+
+
+def _seeds(estimate: Estimate, lines: Sequence[BearingLine]) -> np.ndarray:
+    """Where the posterior's grid must look closely: the estimate and where the lines
+    cross."""
     seeds = crossings(lines)
     if estimate.x is not None:
         seeds = np.concatenate([[[estimate.x, estimate.y]], seeds])
-    return agree(estimate, posterior(logs, world, options=options, seeds=seeds))
+    return seeds
 
 
 def crossings(lines: Sequence[BearingLine], *, min_angle: float = math.radians(5.0),

@@ -279,6 +279,9 @@ def _refine(readings: Readings, support: BaseGeometry, seeds: np.ndarray, *, cre
 
 
 _MIN_CORRELATED_DB = 0.25  # below this, correlated residuals are taken as chance
+#: Standard errors (under independent residuals) the correlated shadowing's s² must
+#: reach to be allowed for: the spread check's three, one-sided.
+_CORRELATED_Z = 3.0
 _CORR_CHUNK = 128  # rows of ρ per block: small blocks stay in the cache
 _CORR_KEEP = 2048  # bins up to which ρ is computed once (at most 32 MB)
 
@@ -314,22 +317,27 @@ def _noise_check(readings: Readings, x: float, y: float) -> ModelOptions | None:
         if excess > 0.0:
             wanted = math.sqrt(opt.shadowing_db ** 2 + excess)
     if opt.shadowing_db == 0.0:
-        corr = _correlated_shadowing(r.xy[p], res, var[p], r.level[p], opt.shadowing_corr_m)
-        if corr >= _MIN_CORRELATED_DB:
-            wanted = max(wanted, corr)
+        s2, se = _correlated_shadowing(r.xy[p], res, var[p], r.level[p],
+                                       opt.shadowing_corr_m)
+        if s2 >= max(_MIN_CORRELATED_DB ** 2, _CORRELATED_Z * se):
+            wanted = max(wanted, math.sqrt(s2))
     return replace(opt, shadowing_db=wanted) if wanted > opt.shadowing_db else None
 
 
 def _correlated_shadowing(xy: np.ndarray, res: np.ndarray, var: np.ndarray, level: np.ndarray,
-                          corr_m: float) -> float:
-    """The shadowing (dB) whose correlation best explains the products of residuals of
-    distinct bins, 0 when none does.
+                          corr_m: float) -> tuple[float, float]:
+    """The shadowing variance (dB²) whose correlation best explains the products of
+    residuals of distinct bins (0 when none does), and its standard error when the
+    residuals are independent (no shadowing).
 
     ``s² = Σ w ρc e_i e_j / Σ w ρc²`` over pairs ``i ≠ j`` with ``w = 1/(v_i v_j)``: least
     squares of the products on the correlation.  ``ρc`` is ``ρ = exp(−r/ℓ)`` centred the
     way the residuals are: each level's fitted value (its weighted mean residual, weights
     ``1/v``) takes out the shadowing its bins share, so that a raw ``ρ`` would find a
-    third of it."""
+    third of it.  With independent residuals of variances ``v``, the numerator has
+    variance ``2·Σ w ρc²`` (each unordered pair twice), so ``se(s²) = √(2/Σ w ρc²)``:
+    hundreds of bins within a correlation length make a small ``s²`` significant, a few
+    do not."""
     n_lev = int(level.max()) + 1
     a = np.zeros((res.size, n_lev))
     a[np.arange(res.size), level] = 1.0 / var
@@ -362,7 +370,9 @@ def _correlated_shadowing(xy: np.ndarray, res: np.ndarray, var: np.ndarray, leve
         num += float(np.sum(w * res[blk, None] * res[None, :]))
         w *= rc
         den += float(np.sum(w))
-    return math.sqrt(num / den) if den > 0.0 and num > 0.0 else 0.0
+    if not den > 0.0:
+        return 0.0, math.inf
+    return max(num / den, 0.0), math.sqrt(2.0 / den)
 
 
 def _rho(xy: np.ndarray, blk: slice, corr_m: float) -> np.ndarray:

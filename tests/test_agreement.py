@@ -1,6 +1,5 @@
 """Tests of :mod:`localize.agreement`: a fix whose ellipse misses the credible region is
-demoted, and a kept fix reports at least the covariance of both the lines and the
-posterior."""
+demoted, and a kept fix's ellipse holds 95 % of the posterior, in the lines' shape."""
 
 from __future__ import annotations
 
@@ -12,7 +11,7 @@ import shapely
 
 from geometry import Patrol
 from localize import Estimate, RssLog
-from localize.agreement import agree, posterior_covariance
+from localize.agreement import agree, ellipse_scale, posterior_covariance
 from localize.posterior import posterior
 from localize.uncertainty import CHI2_2_95, summaries
 
@@ -62,6 +61,17 @@ def test_a_fix_whose_ellipse_reaches_the_region_is_kept():
     assert agree(est, POST).success is True
 
 
+def held(post, about, cov, sub=8):
+    """Posterior mass inside the 95 % ellipse of ``cov`` about ``about``, each cell's
+    mass spread over sub × sub points (finer than the library's 4 × 4)."""
+    off = (np.arange(sub) + 0.5) / sub - 0.5
+    ox, oy = np.meshgrid(off, off)
+    g = np.stack([ox.ravel(), oy.ravel()], axis=-1)
+    d = (post.centers[:, None, :] - about + post.sizes[:, None, None] * g).reshape(-1, 2)
+    m2 = np.einsum("ij,jk,ik->i", d, np.linalg.inv(cov), d)
+    return float(np.repeat(post.mass / g.shape[0], g.shape[0])[m2 <= CHI2_2_95].sum())
+
+
 @pytest.mark.parametrize("cov", [
     1e-6 * np.eye(2),  # far tighter than the posterior
     4.0 * np.eye(2),  # far looser
@@ -73,29 +83,32 @@ def test_a_kept_fix_ellipse_holds_95_percent_of_the_posterior(cov):
     out = agree(est, POST)
     assert out.success is True and out.reason == "ok"
     merged = np.asarray(out.covariance)
-    # The lines' covariance, only grown: a scalar multiple >= 1 of it.
+    # The lines' covariance scaled: a scalar multiple of it, in its shape.
     scale = float(merged[0, 0] / np.asarray(cov)[0, 0])
-    assert scale >= 1.0 - 1e-12
     np.testing.assert_allclose(merged, scale * np.asarray(cov), rtol=1e-12, atol=0.0)
-    about = np.array([est.x, est.y])
-
-    def held(c):
-        d = POST.centers - about
-        m2 = np.einsum("ij,jk,ik->i", d, np.linalg.inv(c), d)
-        return float(POST.mass[m2 <= CHI2_2_95 * (1.0 + 1e-9)].sum())
-
-    assert held(merged) >= 0.95 - 1e-9
-    if scale > 1.0 + 1e-9:  # grown no more than needed
-        assert held(merged / 1.01) < 0.95
+    # Neither more nor less than 95 % (to the resolution of the cells).
+    assert held(POST, np.array([est.x, est.y]), merged) == pytest.approx(0.95, abs=0.01)
     ell, cep = summaries(merged)
     assert out.ellipse95 == pytest.approx(ell, rel=1e-12)
     assert out.cep50_m == pytest.approx(cep, rel=1e-12)
 
 
-def test_a_fix_looser_than_the_posterior_keeps_its_covariance():
+def test_a_fix_looser_than_the_posterior_is_shrunk_to_it():
+    # Growing only kept the lines' 4 m² covariance, about 20 times the posterior's spread:
+    # an ellipse holding the truth nearly always, where it should hold it 95 % of the time.
     cov = 4.0 * np.eye(2)
     out = agree(fix(POST.x, POST.y, cov), POST)
-    np.testing.assert_allclose(out.covariance, cov, rtol=0.0, atol=1e-12)
+    assert np.asarray(out.covariance)[0, 0] < 0.01 * cov[0, 0]
+    assert out.ellipse95["a_m"] < math.sqrt(CHI2_2_95 * 0.04)
+
+
+def test_ellipse_scale_grow_only_never_shrinks():
+    centre = np.array([POST.x, POST.y])
+    free = ellipse_scale(POST, centre, 4.0 * np.eye(2))
+    assert free < 1.0
+    assert ellipse_scale(POST, centre, 4.0 * np.eye(2), grow_only=True) == 1.0
+    tight = ellipse_scale(POST, centre, 1e-6 * np.eye(2))
+    assert ellipse_scale(POST, centre, 1e-6 * np.eye(2), grow_only=True) == tight > 1.0
 
 
 def test_no_fix_stays_no_fix_and_gets_the_region():
