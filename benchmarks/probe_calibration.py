@@ -87,7 +87,7 @@ def _mass_m2(post, centre: np.ndarray, truth: np.ndarray) -> float:
     return float(post.mass[r < np.hypot(*(truth - centre))].sum())
 
 
-def probe_log(log: RssLog, em, kw: dict, solver: RobustSolver) -> dict:
+def probe_log(log: RssLog, em, kw: dict, solver: RobustSolver, refit: bool = False) -> dict:
     plan = kw.get("plan")
     world = kw.get("world", plan.world if plan is not None else None)
     options = _peak_options(0.5, infer_gain_dbi(log, plan), 0.0, 5.0, 10.0)
@@ -98,7 +98,7 @@ def probe_log(log: RssLog, em, kw: dict, solver: RobustSolver) -> dict:
     if est.x is not None:
         seeds = np.concatenate([[[est.x, est.y]], seeds])
     post = posterior([log], world, options=_model_options(options), seeds=seeds)
-    if post.shadowing_db > options.shadowing_db:  # as localize does: fit again expecting it
+    if refit and post.shadowing_db > options.shadowing_db:  # fit again expecting it
         options = replace(options, shadowing_db=post.shadowing_db)
         lines, halfplanes = robust_evidence(log, runs, options, weak=False, ranges=True)
         est = solver.solve(lines, world, halfplanes)

@@ -130,9 +130,7 @@ def localize(logs: RssLog | Sequence[RssLog], *, world: Map | BaseGeometry | Non
         their run (:func:`localize.peaks.robust_evidence`).
     shadowing_db, shadowing_corr_m
         Expected shadowing of the environment (robust fits, :class:`localize.PeakOptions`):
-        0 dB, the default, assumes none.  With ``region``, when the posterior's residual
-        check finds more shadowing than this, the lines are fitted again expecting what
-        it found (their standard errors then carry it).
+        0 dB, the default, assumes none.
     level_drop_db
         The robust fits' level check (:class:`localize.PeakOptions`); ``inf`` switches it
         off, and then the posterior also gives each robot its own unknown level (the
@@ -193,27 +191,15 @@ def localize(logs: RssLog | Sequence[RssLog], *, world: Map | BaseGeometry | Non
     if estimator == "paper":
         lines = _distinct([paper_lines(log, rs) for log, rs in zip(group, runs_of)], many)
         return Located(paper_estimate(lines, world), lines, runs)
+    evidence = [robust_evidence(log, rs, options, weak=weak, ranges=ranges)
+                for log, rs in zip(group, runs_of)]
+    lines = _distinct([ev[0] for ev in evidence], many)
+    halfplanes = _distinct([ev[1] for ev in evidence], many)
     if solver is None:
         solver = RobustSolver()
-
-    def solve(opts: PeakOptions) -> tuple[Estimate, list[BearingLine]]:
-        evidence = [robust_evidence(log, rs, opts, weak=weak, ranges=ranges)
-                    for log, rs in zip(group, runs_of)]
-        found = _distinct([ev[0] for ev in evidence], many)
-        bounds = _distinct([ev[1] for ev in evidence], many)
-        return solver.solve(found, world, bounds), found
-
-    estimate, lines = solve(options)
+    estimate = solver.solve(lines, world, halfplanes)
     if region:
-        post = posterior(group, world, options=_model_options(options),
-                         seeds=_seeds(estimate, lines))
-        if post.shadowing_db > options.shadowing_db:
-            # The readings showed shadowing the fits did not expect: the lines are fitted
-            # again expecting it, so that their standard errors (and the tests that use
-            # them) carry it too (docs/notes-localize.md, "Shadowing found by the
-            # posterior").
-            estimate, lines = solve(replace(options, shadowing_db=post.shadowing_db))
-        estimate = agree(estimate, post)
+        estimate = with_region(estimate, group, world, _model_options(options), lines)
     return Located(estimate, lines, runs)
 
 
