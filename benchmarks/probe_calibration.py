@@ -12,6 +12,7 @@ bench_localize's emitters and seeds, with the plan; ``--hard`` for its hard cond
 
     python benchmarks/probe_calibration.py dump ROW [ROW ...] --logs 40 --out probe.json
     python benchmarks/probe_calibration.py show probe.json
+    python benchmarks/probe_calibration.py rules probe.json   # fix-or-not rules, offline
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ from localize.pipeline import _model_options, _peak_options, crossings, infer_ga
 from localize.peaks import robust_evidence  # noqa: E402
 from localize.posterior import posterior  # noqa: E402
 from localize.segments import segment_log  # noqa: E402
-from localize.uncertainty import scale_factor  # noqa: E402
+from localize.uncertainty import CHI2_2_95  # noqa: E402
 from studies.sim import SimOptions, simulate_log  # noqa: E402
 from studies.trials import draw_protocol_emitters  # noqa: E402
 
@@ -77,7 +78,7 @@ def _need(post, centre: np.ndarray, cov: np.ndarray, sub: int = 1) -> float:
     m2 = np.einsum("ij,jk,ik->i", d, inv, d)
     order = np.argsort(m2, kind="stable")
     k = int(np.searchsorted(np.cumsum(mass[order]), 0.95 * (1.0 - 1e-12)))
-    return float(m2[order[min(k, order.size - 1)]]) / 5.991464547107979
+    return float(m2[order[min(k, order.size - 1)]]) / CHI2_2_95
 
 
 def _mass_m2(post, centre: np.ndarray, truth: np.ndarray) -> float:
@@ -160,24 +161,51 @@ def dump(rows: list[str], n: int, out: Path, hard: bool) -> None:
 
 
 def show(path: Path) -> None:
+    """The table of RESULTS.md (Issue 12, session 8): shares of fixes whose 95 % ellipse
+    holds the truth under the lines' own covariance, grown only to the posterior, and
+    scaled to it both ways."""
     res = json.loads(path.read_text())
-    print("| row | logs | fixes | region holds | lines' ellipse holds | reported holds | "
-          "posterior moment holds | median m² lines | median grow | grown fixes |")
-    print("|---|---|---|---|---|---|---|---|---|---|")
+    print("| logs | row | fixes | lines' own ellipse | grown only (sessions 5–7) | "
+          "scaled to the posterior (now) | region holds (all logs) | "
+          "fixes whose posterior allowed for shadowing |")
+    print("|---|---|---|---|---|---|---|---|")
     for key, rows in res.items():
-        fx = [r for r in rows if r["success"]]
+        fx = [r for r in rows if r["success"] and r.get("need_sub") is not None]
         if not fx:
             continue
-
-        def share(k: str) -> str:
-            v = [r[k] for r in fx if r.get(k) is not None]
-            return f"{100 * np.mean(np.array(v) <= 5.991):.0f} %" if v else ""
+        m2 = np.array([r["m2_lines"] for r in fx])
+        need = np.array([r["need_sub"] for r in fx])
+        shadowed = sum(r.get("shadowing", 0.0) > 0.0 for r in fx)
         reg = 100 * np.mean([r["region_holds"] for r in rows])
-        m2 = np.median([r["m2_lines"] for r in fx if r.get("m2_lines") is not None])
-        grow = [r["grow"] for r in fx if r.get("grow") is not None]
-        print(f"| {key} | {len(rows)} | {len(fx)} | {reg:.0f} % | {share('m2_lines')} | "
-              f"{share('m2_final')} | {share('m2_post')} | {m2:.2f} | {np.median(grow):.2f} | "
-              f"{sum(g > 1.0 for g in grow)} |")
+        print(f"| {len(rows)} | {key} | {len(fx)} | {100 * np.mean(m2 <= CHI2_2_95):.0f} % | "
+              f"{100 * np.mean(m2 / np.maximum(need, 1.0) <= CHI2_2_95):.0f} % | "
+              f"{100 * np.mean(m2 / need <= CHI2_2_95):.0f} % | {reg:.1f} % | {shadowed} |")
+
+
+#: Demotion rules on top of today's, evaluated offline on a dump's fixes.
+RULES = {
+    "today": lambda x: True,
+    "grow <= 4x": lambda x: x["need_sub"] <= 4.0,
+    "grow <= 9x": lambda x: x["need_sub"] <= 9.0,
+    "fix inside the region": lambda x: x["gap"] <= 1e-9,
+    "gap <= semi-minor": lambda x: x["gap"] <= x["b_lines"],
+    "semi-major <= 2 m": lambda x: x["a_lines"] <= 2.0,
+    "semi-major <= 1 m": lambda x: x["a_lines"] <= 1.0,
+}
+
+
+def rules(path: Path) -> None:
+    res = json.loads(path.read_text())
+    print("| row | rule | fixes | fixed <= 2 m (all logs) | mean error | median error |")
+    print("|---|---|---|---|---|---|")
+    for key, rows in res.items():
+        fx = [r for r in rows if r["success"] and r.get("need_sub") is not None]
+        for name, keep in RULES.items():
+            e = np.array([r["err"] for r in fx if keep(r)])
+            if e.size == 0:
+                continue
+            print(f"| {key} | {name} | {e.size} | {100 * np.sum(e < 2) / len(rows):.0f} % | "
+                  f"{e.mean():.2f} m | {np.median(e):.3f} m |")
 
 
 def main() -> None:
@@ -188,11 +216,13 @@ def main() -> None:
     d.add_argument("--logs", type=int, default=40)
     d.add_argument("--out", type=Path, required=True)
     d.add_argument("--hard", action="store_true")
-    s = sub.add_parser("show")
-    s.add_argument("path", type=Path)
+    for name in ("show", "rules"):
+        sub.add_parser(name).add_argument("path", type=Path)
     args = ap.parse_args()
     if args.cmd == "dump":
         dump(args.rows, args.logs, args.out, args.hard)
+    elif args.cmd == "rules":
+        rules(args.path)
     else:
         show(args.path)
 

@@ -4,7 +4,6 @@ standard error under independent residuals, and that it tells chance from shadow
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 from localize.posterior import _CORRELATED_Z, _correlated_shadowing
 
