@@ -224,10 +224,17 @@ def with_region(estimate: Estimate, logs: Sequence[RssLog], world: Map | BaseGeo
     """``estimate`` with the posterior of the readings attached and made to agree with it
     (:func:`localize.posterior.posterior`, seeded at the estimate's point and where the
     lines cross, :func:`crossings`; :func:`localize.agreement.agree`)."""
+    return agree(estimate, posterior(logs, world, options=options,
+                                     seeds=_seeds(estimate, lines)))
+
+
+def _seeds(estimate: Estimate, lines: Sequence[BearingLine]) -> np.ndarray:
+    """Where the posterior's grid must look closely: the estimate and where the lines
+    cross."""
     seeds = crossings(lines)
     if estimate.x is not None:
         seeds = np.concatenate([[[estimate.x, estimate.y]], seeds])
-    return agree(estimate, posterior(logs, world, options=options, seeds=seeds))
+    return seeds
 
 
 def crossings(lines: Sequence[BearingLine], *, min_angle: float = math.radians(5.0),
