@@ -43,6 +43,8 @@ from .paper import (CONFIG_NAMES, FIGURE_NAMES, REPORT_NAME, RESULTS_NAME, Budge
 from .runner import TaskProgress, connect_scheduler
 from .sim import Emitter, SimOptions, antenna_ids, simulate_log, write_log
 from .sim.bags import BAG_FORMATS, rss_topic_flags, write_bag
+from .sim.raytrace import RayTraceOptions, RayTracer
+from .sim.raytrace_env import require_raytrace
 from .sweep import (CSV_NAME, MAX_WEIGHT_VECTORS, SweepRow, SweepSpec, best_row, format_row,
                     open_store, parse_grid, run_sweep, sample_weights, stored_rows,
                     write_sweep_csv)
@@ -65,6 +67,10 @@ FLAGS = {
     "SimOptions.heading_noise_rad": "--heading-noise", "SimOptions.laps": "--laps",
     "SimOptions.edge_step_m": "--edge-step", "simulate_log.rng": "--seed",
     "write_streams.path": "--out",
+    "raytrace.propagation": "--propagation",
+    "RayTraceOptions.emitter_height_m": "--emitter-height",
+    "RayTraceOptions.antenna_height_m": "--antenna-height",
+    "RayTraceOptions.max_depth": "--rt-depth", "RayTraceOptions.samples_per_src": "--rt-samples",
     # paper
     "PaperStudy.trials": "--trials", "PaperStudy.seed": "--seed",
     "Budgets.maxiter_omni": "--maxiter-omni",
@@ -146,6 +152,18 @@ def _add_simulate(sub: Any) -> None:
     p.add_argument("--turn-step-deg", default="5",
                    help="angle between readings while turning, degrees (default 5)")
     p.add_argument("--seed", default="0", help="random seed, integer >= 0 (default 0)")
+    p.add_argument("--propagation", default="friis",
+                   help="friis (default: free space) or raytrace (Sionna RT in the map's "
+                        "walls, obstacles and floor; needs the [raytrace] extra and a system "
+                        "libLLVM >= 17)")
+    p.add_argument("--emitter-height", default="1.0",
+                   help="raytrace: emitter height above the floor, m (default 1.0)")
+    p.add_argument("--antenna-height", default="0.3",
+                   help="raytrace: robots' antenna height above the floor, m (default 0.3)")
+    p.add_argument("--rt-depth", default="2",
+                   help="raytrace: most reflections/transmissions per path (default 2)")
+    p.add_argument("--rt-samples", default="10000",
+                   help="raytrace: rays shot from the emitter (default 10000)")
     p.add_argument("--format", default="csv",
                    help="csv (default), sqlite3 or mcap (a rosbag2 bag folder; a .mcap or "
                         ".db3 --out writes the single storage file)")
@@ -172,6 +190,22 @@ def _sim_options(a: argparse.Namespace) -> SimOptions:
     )
 
 
+def _raytrace_options(a: argparse.Namespace, seed: int) -> RayTraceOptions | None:
+    """The ray tracer's options for ``--propagation raytrace`` (checked to run here), or
+    None for Friis."""
+    if a.propagation not in ("friis", "raytrace"):
+        raise InputError("--propagation", "", "friis or raytrace", describe(a.propagation))
+    heights = (parse_number("--emitter-height", a.emitter_height, low=0.0, strict=True),
+               parse_number("--antenna-height", a.antenna_height, low=0.0, strict=True))
+    depth = parse_int("--rt-depth", a.rt_depth, minimum=0)
+    samples = parse_int("--rt-samples", a.rt_samples, minimum=1)
+    if a.propagation == "friis":
+        return None
+    require_raytrace()
+    return RayTraceOptions(max_depth=depth, samples_per_src=samples, emitter_height_m=heights[0],
+                           antenna_height_m=heights[1], seed=seed)
+
+
 def _run_simulate(a: argparse.Namespace) -> int:
     ex, ey = _emitter_xy(a.emitter)
     pt = parse_number("--pt", a.pt)
@@ -183,9 +217,16 @@ def _run_simulate(a: argparse.Namespace) -> int:
         raise InputError("--format", "", "csv, sqlite3 or mcap", describe(a.format))
     if a.format == "csv" and out.is_dir():
         raise InputError("--out", "", "a CSV file path", f"a folder at {out}")
+    raytrace = _raytrace_options(a, seed)
     plan = load_plan(a.plan)
     emitter = Emitter(ex, ey, pt_dbm=pt, freq_hz=freq)
-    rows = simulate_log(plan, emitter, options, rng=seed)
+    tracer = None
+    if raytrace is not None:
+        tracer = RayTracer(plan.world, freq_hz=freq, options=raytrace)
+        if not a.quiet:
+            for note in tracer.notes:
+                print(f"note: {note}")
+    rows = simulate_log(plan, emitter, options, rng=seed, propagation=tracer)
     if a.format == "csv":
         write_log(rows, out)
     else:

@@ -7,6 +7,7 @@ readers of :mod:`geometry.maps` all end here.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import numbers
 from collections.abc import Iterable, Sequence
@@ -19,6 +20,7 @@ from shapely.geometry import MultiPolygon, Polygon
 
 from ..errors import describe
 from .reading import one_line_error
+from .structure import Walls, check_obstacle_height
 
 __all__ = ["GeoOrigin", "Map", "map_from_polygons"]
 
@@ -73,6 +75,12 @@ class Map:
     notes
         What the reader noticed but accepted (for example keys it ignores), one line
         each, for a command to print; the library never prints them.
+    walls
+        The walls on the boundary and around the obstacles, or None when the map gives
+        none (the ray tracer then uses :data:`~geometry.maps.structure.DEFAULT_WALLS`).
+    obstacle_height_m
+        Height of the obstacles, metres, or None when the map gives none (the ray tracer
+        then uses :data:`~geometry.maps.structure.DEFAULT_OBSTACLE_HEIGHT_M`).
     """
 
     boundary: Polygon
@@ -82,6 +90,8 @@ class Map:
     source: str = ""
     resolution: float | None = None
     notes: tuple[str, ...] = ()
+    walls: Walls | None = None
+    obstacle_height_m: float | None = None
 
     @property
     def area(self) -> float:
@@ -101,8 +111,9 @@ class Map:
         -------
         dict
             ``{"boundary": [[x, y], ...], "obstacles": [[[x, y], ...], ...]}`` plus
-            ``"geo_origin": {lat, lon, alt, yaw_deg}`` when the map has one.  Plain
-            Python floats; rings are not closed (the first point is not repeated).
+            ``"geo_origin": {lat, lon, alt, yaw_deg}`` when the map has one, and
+            ``"walls"``, ``"obstacle_height_m"`` when it gives them.  Plain Python floats;
+            rings are not closed (the first point is not repeated).
         """
         out: dict[str, Any] = {
             "boundary": _ring_list(self.boundary.exterior),
@@ -110,6 +121,10 @@ class Map:
         }
         if self.geo_origin is not None:
             out["geo_origin"] = self.geo_origin.to_dict()
+        if self.walls is not None:
+            out["walls"] = self.walls.to_dict()
+        if self.obstacle_height_m is not None:
+            out["obstacle_height_m"] = float(self.obstacle_height_m)
         return out
 
 
@@ -209,7 +224,9 @@ def assemble(boundary: Polygon, obstacles: Sequence[Polygon], obstacle_fields: S
 
 def map_from_polygons(boundary: Polygon | Sequence[Sequence[float]] | np.ndarray,
                       obstacles: Iterable[Polygon | Sequence[Sequence[float]] | np.ndarray] = (),
-                      *, geo_origin: GeoOrigin | None = None, source: str = "map") -> Map:
+                      *, geo_origin: GeoOrigin | None = None, source: str = "map",
+                      walls: Walls | None = None,
+                      obstacle_height_m: float | None = None) -> Map:
     """Validate a boundary and obstacles and build a :class:`Map`.
 
     Parameters
@@ -225,6 +242,9 @@ def map_from_polygons(boundary: Polygon | Sequence[Sequence[float]] | np.ndarray
         Where the map frame sits on the Earth, or None.
     source
         Name used as the source in error messages and kept in ``Map.source``.
+    walls, obstacle_height_m
+        The building in 3D, for the ray tracer only (:class:`~geometry.maps.structure.Walls`;
+        metres > 0); None: not given.
 
     Returns
     -------
@@ -271,4 +291,10 @@ def map_from_polygons(boundary: Polygon | Sequence[Sequence[float]] | np.ndarray
         polys.append(valid_polygon(ring_array(ob, source, field), source, field))
         fields.append(field)
     origin = check_geo_origin(geo_origin, source)
-    return assemble(outer, polys, fields, origin, source)
+    if walls is not None and not isinstance(walls, Walls):
+        raise one_line_error(source, "walls", "a Walls", describe(walls))
+    height = check_obstacle_height(obstacle_height_m, source)
+    world = assemble(outer, polys, fields, origin, source)
+    if walls is None and height is None:
+        return world
+    return dataclasses.replace(world, walls=walls, obstacle_height_m=height)

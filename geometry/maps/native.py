@@ -23,8 +23,10 @@ def native_from_data(data: dict[str, Any], source: str, prefix: str = "") -> Map
     model = validate(NativeModel, data, source, native_kind, prefix)
     origin = model.geo_origin.build() if model.geo_origin is not None else None
     try:
+        walls = model.walls.build() if model.walls is not None else None
         return map_from_polygons(model.boundary, model.obstacles or (), geo_origin=origin,
-                                 source=source)
+                                 source=source, walls=walls,
+                                 obstacle_height_m=model.obstacle_height_m)
     except MapError as exc:
         if not prefix:
             raise
@@ -37,7 +39,9 @@ def load_native_yaml(path: PathLike) -> Map:
 
     The file holds ``boundary: [[x, y], ...]`` (metres, either winding), optional
     ``obstacles: [[[x, y], ...], ...]`` and optional
-    ``geo_origin: {lat, lon, alt, yaw_deg}``.  Unknown keys are errors (they are
+    ``geo_origin: {lat, lon, alt, yaw_deg}``, and for the ray-traced validation model
+    optional ``walls: {height_m, thickness_m, material}`` and ``obstacle_height_m``
+    (:mod:`geometry.maps.structure`).  Unknown keys are errors (they are
     usually typos), and every coordinate must be a finite number, not a string.
 
     Parameters

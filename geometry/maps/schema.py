@@ -13,18 +13,20 @@ from __future__ import annotations
 
 import difflib
 from collections.abc import Callable, Sequence
-from typing import Annotated, Any, TypeVar
+from typing import Annotated, Any, Literal, TypeVar
 
 from pydantic import BaseModel, ConfigDict, Field, TypeAdapter, ValidationError, field_validator
 
 from ..errors import MapError, describe
 from .model import GeoOrigin
+from .structure import DEFAULT_WALLS, MATERIALS, Walls
 from .reading import join_field, one_line_error
 
 __all__ = [
     "GeoOriginModel",
     "NativeModel",
     "RosModel",
+    "WallsModel",
     "geo_origin_kind",
     "multipolygon_coords",
     "native_kind",
@@ -129,6 +131,8 @@ def _validation_error(errors: list[Any], source: str, model: type[BaseModel] | N
                    "less_than": ("<", "lt"), "less_than_equal": ("<=", "le")}[typ]
         return one_line_error(source, field, kind(loc) or f"a number {op} {ctx.get(key)}",
                               describe(value))
+    if typ == "literal_error":
+        return one_line_error(source, field, kind(loc) or err["msg"], describe(value))
     if typ in _LEAF_WORDS:
         return one_line_error(source, field, _LEAF_WORDS[typ], describe(value))
     msg = err["msg"]
@@ -168,14 +172,34 @@ class GeoOriginModel(BaseModel):
         return GeoOrigin(lat=self.lat, lon=self.lon, alt=self.alt, yaw_deg=self.yaw_deg)
 
 
+_Positive = Annotated[float, Field(strict=True, allow_inf_nan=False, gt=0.0)]
+
+
+class WallsModel(BaseModel):
+    """``walls: {height_m, thickness_m, material}``, each optional."""
+
+    model_config = ConfigDict(extra="forbid")
+
+    height_m: _Positive = DEFAULT_WALLS.height_m
+    thickness_m: _Positive = DEFAULT_WALLS.thickness_m
+    material: Literal[MATERIALS] = DEFAULT_WALLS.material  # type: ignore[valid-type]
+
+    def build(self) -> Walls:
+        return Walls(height_m=self.height_m, thickness_m=self.thickness_m,
+                     material=self.material)
+
+
 class NativeModel(BaseModel):
-    """The native map form: ``boundary``, optional ``obstacles`` and ``geo_origin``."""
+    """The native map form: ``boundary``, optional ``obstacles``, ``geo_origin``, ``walls``
+    and ``obstacle_height_m``."""
 
     model_config = ConfigDict(extra="forbid")
 
     boundary: _Ring
     obstacles: list[_Ring] | None = None
     geo_origin: GeoOriginModel | None = None
+    walls: WallsModel | None = None
+    obstacle_height_m: _Positive | None = None
 
 
 def geo_origin_kind(loc: tuple[Any, ...]) -> str | None:
@@ -199,6 +223,12 @@ def native_kind(loc: tuple[Any, ...]) -> str | None:
         return point
     if loc and loc[0] == "geo_origin":
         return geo_origin_kind(loc[1:])
+    if loc == ("walls",):
+        return "a mapping with optional height_m, thickness_m, material"
+    if loc == ("walls", "material"):
+        return "one of " + ", ".join(MATERIALS)
+    if loc in (("walls", "height_m"), ("walls", "thickness_m"), ("obstacle_height_m",)):
+        return "a finite number > 0 (metres)"
     return None
 
 

@@ -15,6 +15,7 @@ ends included, and every 5° while turning in place at a vertex; ``edge_step_m``
 Model of one reading (the true pose drives the physics; the log may carry a noisy pose)::
 
     Pr = received_power_dbm(true pose, emitter, boresight = true yaw + offset)
+                                              # or a propagation model's power (ray tracing)
        + shadowing(true x, y)                 # correlated log-normal, optional
        + N(0, noise_sigma_db²)                # receiver noise, one draw per row
     missing when Pr < sensitivity_dbm, at an antenna null (-inf) or while the emitter is off.
@@ -70,7 +71,7 @@ import os
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import NamedTuple
+from typing import NamedTuple, Protocol
 
 import numpy as np
 
@@ -84,7 +85,8 @@ from .checks import finite_number
 from .rf import received_power_dbm, wavelength, wrap_angle
 from .traversal import DEFAULT_EDGE_STEP, DEFAULT_TURN_STEP, antenna_ids, traverse
 
-__all__ = ["LOG_COLUMNS", "TRUTH_COLUMNS", "Emitter", "SimOptions", "simulate_log", "write_log"]
+__all__ = ["LOG_COLUMNS", "TRUTH_COLUMNS", "Emitter", "Propagation", "SimOptions", "simulate_log",
+           "write_log"]
 
 #: The contract columns of an RSS log, in file order.
 LOG_COLUMNS = ("robot", "t", "x", "y", "yaw", "antenna", "offset", "rss_dbm")
@@ -259,15 +261,39 @@ def _drive(patrol: Patrol, options: SimOptions, field: ShadowingField | None) ->
     return _Path(x, y, yaw, t, shadow)
 
 
+class Propagation(Protocol):
+    """A propagation model other than Friis: the noise-free power of each log row."""
+
+    def received_power_dbm(self, rx_xy: np.ndarray, emitter: Emitter, *,
+                           boresight: np.ndarray, gain_dbi: float) -> np.ndarray:
+        """Power (dBm) at rows ``rx_xy`` (m, 2) with antennas along ``boresight`` (m,)."""
+
+
+def _model_power(paths: list[_Path], offsets: list[np.ndarray], emitter: Emitter, gain: float,
+                 propagation: Propagation) -> list[np.ndarray]:
+    """Every robot's (poses, antennas) noise-free power from one call of the model."""
+    xy = [np.repeat(np.stack([p.x, p.y], axis=-1), off.size, axis=0)
+          for p, off in zip(paths, offsets)]
+    bore = [(p.yaw[:, None] + off[None, :]).reshape(-1) for p, off in zip(paths, offsets)]
+    power = np.asarray(propagation.received_power_dbm(
+        np.concatenate(xy), emitter, boresight=np.concatenate(bore), gain_dbi=gain), dtype=float)
+    ends = np.cumsum([len(b) for b in bore])[:-1]
+    return [part.reshape(p.x.size, off.size)
+            for part, p, off in zip(np.split(power, ends), paths, offsets)]
+
+
 def _readings(path: _Path, off: np.ndarray, silent: np.ndarray, emitter: Emitter, gain: float,
-              options: SimOptions, noise_rng: np.random.Generator) -> np.ndarray:
-    """(poses, antennas) readings in dBm along ``path``, NaN where missing."""
+              options: SimOptions, noise_rng: np.random.Generator,
+              power: np.ndarray | None = None) -> np.ndarray:
+    """(poses, antennas) readings in dBm along ``path``, NaN where missing; ``power`` is
+    the noise-free power when a propagation model gave it, else Friis is used."""
     x, y, yaw = path.x, path.y, path.yaw
     n_pose, n_ant = x.size, off.size
-    xy = np.stack([x, y], axis=-1)
-    power = received_power_dbm(xy[:, None, :], np.array([emitter.x, emitter.y]),
-                               pt_dbm=emitter.pt_dbm, freq_hz=emitter.freq_hz,
-                               boresight=yaw[:, None] + off[None, :], gain_dbi=gain)
+    if power is None:
+        xy = np.stack([x, y], axis=-1)
+        power = received_power_dbm(xy[:, None, :], np.array([emitter.x, emitter.y]),
+                                   pt_dbm=emitter.pt_dbm, freq_hz=emitter.freq_hz,
+                                   boresight=yaw[:, None] + off[None, :], gain_dbi=gain)
     power = np.broadcast_to(np.asarray(power, dtype=float), (n_pose, n_ant)).copy()
     power += path.shadow[:, None]
     if options.noise_sigma_db > 0:
@@ -313,7 +339,8 @@ def _append_rows(cols: dict[str, list[np.ndarray]], rid: str, ids: list[str], of
 
 
 def simulate_log(plan: PlanFile, emitter: Emitter, options: SimOptions = SimOptions(), *,
-                 rng: np.random.Generator | int) -> dict[str, np.ndarray]:
+                 rng: np.random.Generator | int,
+                 propagation: Propagation | None = None) -> dict[str, np.ndarray]:
     """Simulate the RSS log of every robot of ``plan`` for one emitter.
 
     Parameters
@@ -327,6 +354,10 @@ def simulate_log(plan: PlanFile, emitter: Emitter, options: SimOptions = SimOpti
         Noise, sensitivity, shadowing, dropouts, pose noise, laps, speeds.
     rng
         Integer seed or ``numpy.random.Generator``; see the module notes.
+    propagation
+        The model of the noise-free power, called once for all rows of the log (e.g. a
+        :class:`studies.sim.raytrace.RayTracer`); None (default) is Friis.  Shadowing,
+        noise, sensitivity and dropouts apply on top of either, with the same draws.
 
     Returns
     -------
@@ -369,13 +400,17 @@ def simulate_log(plan: PlanFile, emitter: Emitter, options: SimOptions = SimOpti
     # The emitter's on/off chain is one process on the common clock.
     off_all = emitter_off(np.concatenate([p.t for p in paths]), options.dropout, drop_rng)
 
+    offs = [np.asarray(offsets, dtype=float) for offsets in plan.antenna_offsets]
+    powers: list[np.ndarray | None] = (
+        [None] * len(paths) if propagation is None
+        else _model_power(paths, offs, emitter, gain, propagation))
+
     cols: dict[str, list[np.ndarray]] = {k: [] for k in (*LOG_COLUMNS, *TRUTH_COLUMNS)}
     start = 0
-    for rid, offsets, path in zip(plan.robot_ids, plan.antenna_offsets, paths):
-        off = np.asarray(offsets, dtype=float)
+    for rid, off, path, power in zip(plan.robot_ids, offs, paths, powers):
         silent = off_all[start:start + path.x.size]
         start += path.x.size
-        rss = _readings(path, off, silent, emitter, gain, options, noise_rng)
+        rss = _readings(path, off, silent, emitter, gain, options, noise_rng, power)
         logged = _logged_pose(path, options, pose_rng, head_rng)
         _append_rows(cols, rid, antenna_ids(omni, off.size), off, path, rss, logged)
     out = {k: np.concatenate(v) for k, v in cols.items()}
