@@ -114,18 +114,18 @@ def test_scene_files_round_trip(tmp_path):
         assert np.allclose(mesh.vertices, scene_meshes(world)[name].vertices, atol=1e-6)
     root = ET.parse(files.xml).getroot()
     bsdfs = {b.get("id"): b for b in root.iter("bsdf")}
-    assert set(bsdfs) == {"mat-concrete"} and bsdfs["mat-concrete"].get("type") == (
+    assert set(bsdfs) == {"mat-itu_concrete"} and bsdfs["mat-itu_concrete"].get("type") == (
         "itu-radio-material")
     refs = [s.find("ref").get("id") for s in root.iter("shape")]
     files_named = [s.find("string").get("value") for s in root.iter("shape")]
-    assert refs == ["mat-concrete"] * 3
+    assert refs == ["mat-itu_concrete"] * 3
     assert files_named == ["meshes/floor.ply", "meshes/walls.ply", "meshes/obstacles.ply"]
 
 
 def test_below_the_itu_range_the_material_is_given_by_value(tmp_path):
     files = write_scene(map_from_polygons(ROOM), tmp_path, freq_hz=433e6)
     bsdf = ET.parse(files.xml).getroot().find("bsdf")
-    assert bsdf.get("type") == "radio-material"
+    assert bsdf.get("type") == "radio-material" and bsdf.get("id") == "mat-concrete-values"
     values = {f.get("name"): float(f.get("value")) for f in bsdf.iter("float")}
     assert values["relative_permittivity"] == pytest.approx(5.24, abs=1e-12)
     assert values["conductivity"] == pytest.approx(0.0462 * 0.433 ** 0.7822, rel=1e-12)

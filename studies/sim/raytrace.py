@@ -27,11 +27,12 @@ import numpy as np
 
 from geometry import Map
 from geometry.errors import InputError, describe
+from geometry.maps.structure import DEFAULT_WALLS
 
 from .checks import finite_number
 from .multipath import coherent_power_dbm, phased
 from .raytrace_env import VARIANT, require_raytrace
-from .scene import write_scene
+from .scene import FLOOR_MATERIAL, material_id, material_properties, write_scene
 
 __all__ = ["Arrivals", "RayTraceOptions", "RayTracer"]
 
@@ -162,9 +163,13 @@ class RayTracer:
         mi, rt = _sionna()
         self._mi, self._rt = mi, rt
         with tempfile.TemporaryDirectory(prefix="emitter-patrol-scene-") as folder:
-            files = write_scene(world, folder, freq_hz=self.freq_hz)
+            files = write_scene(world, folder, freq_hz=self.freq_hz, by_value=True)
             self.scene = rt.load_scene(str(files.xml), merge_shapes=True)
         self.notes = files.notes
+        walls = world.walls or DEFAULT_WALLS
+        # Sionna names a material by its <bsdf> id without the "mat-" prefix.
+        self._materials = {material_id(m, self.freq_hz, by_value=True).removeprefix("mat-"): m
+                           for m in {FLOOR_MATERIAL, walls.material}}
         self.scene.frequency = self.freq_hz
         for name in ("tx_array", "rx_array"):
             setattr(self.scene, name, rt.PlanarArray(num_rows=1, num_cols=1, pattern="iso",
@@ -206,8 +211,27 @@ class RayTracer:
         los = valid & (depth[:, :n, 0, :] == 0).all(axis=0) if depth.size else valid
         return phased(a, tau, self.freq_hz, valid), np.where(valid, phi, 0.0), valid, los
 
+    def tune(self, freq_hz: float) -> tuple[str, ...]:
+        """Set the carrier frequency, and the materials' permittivity and conductivity at it
+        (the ITU-R P.2040 formula, extrapolated outside its range); the notes of the
+        materials outside their range."""
+        f = finite_number("RayTracer", "freq_hz", freq_hz, low=0.0, strict=True)
+        notes = []
+        for name, material in sorted(self._materials.items()):
+            eps, sigma, inside = material_properties(material, f)
+            mat = self.scene.radio_materials[name]
+            mat.relative_permittivity = eps
+            mat.conductivity = sigma
+            if not inside:
+                notes.append(f"{material} is outside its ITU range at "
+                             f"{f / 1e9:g} GHz: its formula is extrapolated")
+        self.scene.frequency = f
+        self.freq_hz = f
+        return tuple(notes)
+
     def arrivals(self, emitter_xy: tuple[float, float], rx_xy: np.ndarray) -> Arrivals:
-        """The paths from an emitter at ``emitter_xy`` to each position of ``rx_xy`` (n, 2)."""
+        """The paths from an emitter at ``emitter_xy`` to each position of ``rx_xy`` (n, 2),
+        at the tracer's current frequency (:meth:`tune`)."""
         xy = np.asarray(rx_xy, dtype=float).reshape(-1, 2)
         ex, ey = (float(v) for v in emitter_xy)
         self._tx.position = self._mi.Point3f(ex, ey, self.options.emitter_height_m)
@@ -228,12 +252,11 @@ class RayTracer:
         """Power (dBm) at each row: position ``rx_xy`` (m, 2), antenna along ``boresight`` (m,).
 
         The rows' distinct positions are solved once (a lap repeats its positions, a turn
-        in place holds one); ``emitter`` gives ``x``, ``y`` and ``pt_dbm``.  Its frequency
-        must be the tracer's.
+        in place holds one); ``emitter`` gives ``x``, ``y``, ``pt_dbm`` and ``freq_hz``
+        (the tracer is tuned to it).
         """
         if float(emitter.freq_hz) != self.freq_hz:
-            raise InputError("RayTracer", "freq_hz", f"the emitter's {emitter.freq_hz:g} Hz",
-                             f"{self.freq_hz:g} Hz")
+            self.tune(float(emitter.freq_hz))
         xy = np.asarray(rx_xy, dtype=float).reshape(-1, 2)
         unique, inverse = np.unique(xy, axis=0, return_inverse=True)
         arr = self.arrivals((emitter.x, emitter.y), unique)

@@ -43,7 +43,7 @@ from geometry.maps.structure import DEFAULT_OBSTACLE_HEIGHT_M, DEFAULT_WALLS, Wa
 from .checks import finite_number
 
 __all__ = ["ITU_MATERIALS", "Mesh", "SceneFiles", "extrude_rings", "floor_mesh",
-           "material_properties", "read_ply", "scene_meshes", "write_ply", "write_scene"]
+           "material_id", "material_properties", "read_ply", "scene_meshes", "write_ply", "write_scene"]
 
 #: ITU-R P.2040-3 Table 3: ``(a, b, c, d, f_low_GHz, f_high_GHz)`` of
 #: ``ε_r = a·f^b`` and ``σ = c·f^d`` (S/m), f in GHz.
@@ -254,16 +254,27 @@ def material_properties(material: str, freq_hz: float) -> tuple[float, float, bo
     return a * f ** b, c * f ** d, lo <= f <= hi
 
 
-def _bsdf(name: str, material: str, thickness_m: float, freq_hz: float) -> tuple[str, str | None]:
+def material_id(material: str, freq_hz: float, by_value: bool = False) -> str:
+    """The id of a material's ``<bsdf>``: ``mat-itu_NAME`` for an ITU material Sionna
+    evaluates itself, ``mat-NAME-values`` for one declared by its values (Sionna reserves
+    the bare ITU names)."""
+    if not by_value and material_properties(material, freq_hz)[2]:
+        return f"mat-itu_{material}"
+    return f"mat-{material}-values"
+
+
+def _bsdf(material: str, thickness_m: float, freq_hz: float,
+          by_value: bool) -> tuple[str, str | None]:
     """The ``<bsdf>`` element of one radio material, and a note when it is extrapolated."""
     eps, sigma, inside = material_properties(material, freq_hz)
-    if inside:
+    name = material_id(material, freq_hz, by_value)
+    if inside and not by_value:
         return (f'  <bsdf type="itu-radio-material" id={quoteattr(name)}>\n'
                 f'    <string name="type" value={quoteattr(material)}/>\n'
                 f'    <float name="thickness" value="{thickness_m!r}"/>\n'
                 '  </bsdf>\n'), None
     lo, hi = ITU_MATERIALS[material][4:]
-    note = (f"{material} is defined by ITU-R P.2040 for {lo:g}-{hi:g} GHz; at "
+    note = None if inside else (f"{material} is defined by ITU-R P.2040 for {lo:g}-{hi:g} GHz; at "
             f"{freq_hz / 1e9:g} GHz the scene uses its formula extrapolated: "
             f"relative permittivity {eps:.3g}, conductivity {sigma:.3g} S/m")
     return (f'  <bsdf type="radio-material" id={quoteattr(name)}>\n'
@@ -273,7 +284,8 @@ def _bsdf(name: str, material: str, thickness_m: float, freq_hz: float) -> tuple
             '  </bsdf>\n'), note
 
 
-def write_scene(world: Map, folder: str | os.PathLike[str], *, freq_hz: float) -> SceneFiles:
+def write_scene(world: Map, folder: str | os.PathLike[str], *, freq_hz: float,
+                by_value: bool = False) -> SceneFiles:
     """Write the scene of ``world`` (see the module notes) into ``folder``.
 
     Parameters
@@ -284,6 +296,10 @@ def write_scene(world: Map, folder: str | os.PathLike[str], *, freq_hz: float) -
         Created if needed; receives ``scene.xml`` and ``meshes/*.ply``.
     freq_hz
         The carrier frequency, which decides whether the ITU materials apply as they are.
+    by_value
+        Declare every material by its permittivity and conductivity at ``freq_hz`` (the
+        ITU formula's values), even inside its ITU range: a tracer that changes frequency
+        then sets them itself (:meth:`studies.sim.raytrace.RayTracer.arrivals`).
 
     Returns
     -------
@@ -298,7 +314,7 @@ def write_scene(world: Map, folder: str | os.PathLike[str], *, freq_hz: float) -
     bsdfs: dict[str, str] = {}
     notes: list[str] = []
     for mat in sorted(set(materials[k] for k in meshes)):
-        text, note = _bsdf(f"mat-{mat}", mat, walls.thickness_m, freq_hz)
+        text, note = _bsdf(mat, walls.thickness_m, freq_hz, by_value)
         bsdfs[mat] = text
         if note is not None:
             notes.append(note)
@@ -308,7 +324,8 @@ def write_scene(world: Map, folder: str | os.PathLike[str], *, freq_hz: float) -
         f'  <shape type="ply" id={quoteattr(f"mesh-{name}")}>\n'
         f'    <string name="filename" value={quoteattr(f"meshes/{name}.ply")}/>\n'
         '    <boolean name="face_normals" value="true"/>\n'
-        f'    <ref id={quoteattr(f"mat-{materials[name]}")} name="bsdf"/>\n'
+        f'    <ref id={quoteattr(material_id(materials[name], freq_hz, by_value))} '
+        'name="bsdf"/>\n'
         '  </shape>\n' for name in meshes)
     xml = ('<scene version="2.1.0">\n' + "".join(bsdfs[m] for m in sorted(bsdfs))
            + shapes + '</scene>\n')
