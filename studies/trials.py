@@ -19,6 +19,7 @@ from geometry.planfile import PlanFile
 from localize import ESTIMATORS, Estimate, RobustSolver, RssLog, localize
 
 from .sim import Emitter, SimOptions, simulate_log
+from .sim.simulate import Propagation
 
 __all__ = ["CHI2_2_95", "TrialOutcome", "draw_protocol_emitters", "ellipse_holds", "run_trial"]
 
@@ -86,8 +87,8 @@ class TrialOutcome:
 
 def run_trial(plan: PlanFile, emitter: Emitter, rng: np.random.Generator | int, *,
               options: SimOptions = SimOptions(), estimators: Sequence[str] = ESTIMATORS,
-              solver: RobustSolver | None = None, **localize_options: Any
-              ) -> dict[str, TrialOutcome]:
+              solver: RobustSolver | None = None, propagation: Propagation | None = None,
+              **localize_options: Any) -> dict[str, TrialOutcome]:
     """Simulate the plan's log for ``emitter`` once and localize it with each estimator.
 
     Parameters
@@ -104,6 +105,8 @@ def run_trial(plan: PlanFile, emitter: Emitter, rng: np.random.Generator | int, 
         Which estimators to run on the same log.
     solver
         A :class:`localize.RobustSolver` to reuse across trials.
+    propagation
+        The log's propagation model (:func:`studies.sim.simulate_log`); None is Friis.
     **localize_options
         Further keywords of :func:`localize.localize` (the robust fits' knobs, such as
         ``shadowing_db``), the same for every estimator.
@@ -113,7 +116,7 @@ def run_trial(plan: PlanFile, emitter: Emitter, rng: np.random.Generator | int, 
     dict of str to TrialOutcome
         One outcome per estimator, in the order of ``estimators``.
     """
-    cols = simulate_log(plan, emitter, options, rng=rng)
+    cols = simulate_log(plan, emitter, options, rng=rng, propagation=propagation)
     log = RssLog.from_columns(cols, source="trial")
     solver = RobustSolver() if solver is None else solver
     out: dict[str, TrialOutcome] = {}
