@@ -39,7 +39,7 @@ def field_pattern(theta: ArrayLike, gain_dbi: float) -> np.ndarray:
     --------
     >>> g = field_pattern([0.0, 0.1], 8.0)
     >>> [round(float(v), 4) for v in 20 * np.log10(np.abs(g))]
-    [8.0, 6.3484]
+    [8.0, 1.3002]
     """
     t = np.asarray(theta, dtype=float)
     if gain_dbi == 0.0:

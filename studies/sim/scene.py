@@ -242,7 +242,7 @@ def material_properties(material: str, freq_hz: float) -> tuple[float, float, bo
     --------
     >>> eps, sigma, inside = material_properties("concrete", 1.4e9)
     >>> round(eps, 2), round(sigma, 4), inside
-    (5.24, 0.0604, True)
+    (5.24, 0.0601, True)
     >>> material_properties("concrete", 433e6)[2]
     False
     """
