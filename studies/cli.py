@@ -123,6 +123,22 @@ def _checked_out(text: str) -> Path:
 
 # --- simulate ---------------------------------------------------------------------------
 
+def _add_propagation_flags(p: argparse.ArgumentParser) -> None:
+    """``--propagation`` and the ray tracer's flags (simulate and paper)."""
+    p.add_argument("--propagation", default="friis",
+                   help="friis (default: free space) or raytrace (Sionna RT in the map's "
+                        "walls, obstacles and floor; needs the [raytrace] extra and a system "
+                        "libLLVM >= 17)")
+    p.add_argument("--emitter-height", default="1.0",
+                   help="raytrace: emitter height above the floor, m (default 1.0)")
+    p.add_argument("--antenna-height", default="0.3",
+                   help="raytrace: robots' antenna height above the floor, m (default 0.3)")
+    p.add_argument("--rt-depth", default="2",
+                   help="raytrace: most reflections/transmissions per path (default 2)")
+    p.add_argument("--rt-samples", default="10000",
+                   help="raytrace: rays shot from the emitter (default 10000)")
+
+
 def _add_simulate(sub: Any) -> None:
     p = sub.add_parser("simulate", help="write the RSS log of one emitter for a plan",
                        description="Drive every robot of a plan once (or --laps times) around "
@@ -152,18 +168,7 @@ def _add_simulate(sub: Any) -> None:
     p.add_argument("--turn-step-deg", default="5",
                    help="angle between readings while turning, degrees (default 5)")
     p.add_argument("--seed", default="0", help="random seed, integer >= 0 (default 0)")
-    p.add_argument("--propagation", default="friis",
-                   help="friis (default: free space) or raytrace (Sionna RT in the map's "
-                        "walls, obstacles and floor; needs the [raytrace] extra and a system "
-                        "libLLVM >= 17)")
-    p.add_argument("--emitter-height", default="1.0",
-                   help="raytrace: emitter height above the floor, m (default 1.0)")
-    p.add_argument("--antenna-height", default="0.3",
-                   help="raytrace: robots' antenna height above the floor, m (default 0.3)")
-    p.add_argument("--rt-depth", default="2",
-                   help="raytrace: most reflections/transmissions per path (default 2)")
-    p.add_argument("--rt-samples", default="10000",
-                   help="raytrace: rays shot from the emitter (default 10000)")
+    _add_propagation_flags(p)
     p.add_argument("--format", default="csv",
                    help="csv (default), sqlite3 or mcap (a rosbag2 bag folder; a .mcap or "
                         ".db3 --out writes the single storage file)")
@@ -273,6 +278,7 @@ def _add_paper(sub: Any) -> None:
                    help="Sobol points of the casadi refinement (default 1500)")
     p.add_argument("--refine-maxiter", default="60",
                    help="IPOPT iterations of the casadi refinement (default 60)")
+    _add_propagation_flags(p)
     p.add_argument("--quiet", action="store_true", help="no progress bar, no summary")
     p.set_defaults(run=_run_paper)
 
@@ -304,7 +310,7 @@ def _paper_args(a: argparse.Namespace) -> tuple[PaperStudy, int]:
                       refine_points=parse_int("--refine-points", a.refine_points, minimum=1),
                       refine_maxiter=parse_int("--refine-maxiter", a.refine_maxiter, minimum=0))
     study = PaperStudy(trials=trials, seed=seed, weights=_paper_weights(a.weights),
-                       budgets=budgets)
+                       budgets=budgets, raytrace=_raytrace_options(a, seed))
     return study, workers
 
 

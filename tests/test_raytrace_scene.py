@@ -229,3 +229,12 @@ def test_friis_needs_none_of_it(monkeypatch, tmp_path):
     a = cli.build_parser().parse_args(["simulate", "--plan", "p", "--emitter", "1,2",
                                        "--out", "o.csv"])
     assert cli._raytrace_options(a, 0) is None
+
+
+def test_the_paper_study_names_ray_tracing_only_when_asked():
+    from studies.paper import PaperStudy
+    from studies.sim.raytrace import RayTraceOptions
+
+    assert "propagation" not in PaperStudy(trials=1).header()
+    traced = PaperStudy(trials=1, raytrace=RayTraceOptions(max_depth=1)).header()
+    assert traced["propagation"]["raytrace"]["max_depth"] == 1

@@ -102,7 +102,12 @@ def _protocol(study: PaperStudy, world: Map) -> list[str]:
           f"- **Trials**: {n} per scenario. Emitter position uniform in the map, "
           "Pt ~ U[20, 30] dBm, f ~ U[0.4, 2.4] GHz; receiver noise σ = "
           f"{sim.noise_sigma_db:g} dB, sensitivity {sim.sensitivity_dbm:g} dBm; one traversal "
-          "of each patrol, a reading every 0.1 m along edges and every 5° while turning.",
+          "of each patrol, a reading every 0.1 m along edges and every 5° while turning."
+          + ("" if study.raytrace is None else
+             f" **Ray-traced logs** (Sionna RT, docs/model.md): walls, floor, depth "
+             f"{study.raytrace.max_depth}, {study.raytrace.samples_per_src} rays, emitter "
+             f"{study.raytrace.emitter_height_m:g} m and antennas "
+             f"{study.raytrace.antenna_height_m:g} m above the floor."),
           f"- **Paired trials**: the {n} emitters are drawn once from the study seed and "
           "are the same in all 8 scenarios, for both planners and both estimators; both "
           "estimators localize the very same simulated log of a trial (the log's noise is "

@@ -190,7 +190,7 @@ def run_paper_study(study: PaperStudy, out: str | Path, *, workers: int = 1,
 
     world = load_map(PAPER_MAP)
     emitters = tuple(study_emitters(world, study.trials, study.seed))
-    context = TrialContext(study.seed, texts, emitters, study.simulation())
+    context = TrialContext(study.seed, texts, emitters, study.simulation(), study.raytrace)
     trial_keys = [["trial", s.name, planner, j] for s in SCENARIOS for planner in PLANNERS
                   for j in range(study.trials)]
     resumed += stages("trials", functools.partial(trial_task, context), trial_keys)

@@ -7,6 +7,7 @@ from here.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -23,6 +24,7 @@ from planner.plan import package_version
 
 from ..runner import code_digest, map_fingerprint
 from ..sim import SimOptions
+from ..sim.raytrace import RayTraceOptions
 
 __all__ = [
     "PROTOCOL_VERSION", "CONFIGURATIONS", "CONFIG_NAMES", "SENSING_MODES", "PLANNERS",
@@ -219,6 +221,9 @@ class PaperStudy:
         plan-routes' defaults (:data:`planner.design.DEFAULT_WEIGHTS`).
     budgets
         The planner's budgets.
+    raytrace
+        Ray-trace the logs (:class:`studies.sim.raytrace.RayTraceOptions`, issue 16) instead
+        of Friis; None (default) is the paper's free space.  Plans do not depend on it.
 
     Examples
     --------
@@ -235,8 +240,12 @@ class PaperStudy:
     seed: int = 0
     weights: Mapping[str, Sequence[float]] = field(default_factory=_default_weights)
     budgets: Budgets = field(default_factory=Budgets)
+    raytrace: RayTraceOptions | None = None
 
     def __post_init__(self) -> None:
+        if self.raytrace is not None and not isinstance(self.raytrace, RayTraceOptions):
+            raise InputError("PaperStudy", "raytrace", "a RayTraceOptions or None",
+                             describe(self.raytrace))
         object.__setattr__(self, "trials", _positive_int("PaperStudy", "trials",
                                                          self.trials, 1))
         object.__setattr__(self, "seed", _positive_int("PaperStudy", "seed", self.seed, 0))
@@ -266,6 +275,9 @@ class PaperStudy:
             "simulation": {"noise_sigma_db": sim.noise_sigma_db,
                            "sensitivity_dbm": sim.sensitivity_dbm, "laps": sim.laps},
             "map": map_fingerprint(load_map(PAPER_MAP)),
+            # Only a ray-traced study names its propagation, so a Friis store stays valid.
+            **({} if self.raytrace is None
+               else {"propagation": {"raytrace": dataclasses.asdict(self.raytrace)}}),
         }
 
 

@@ -38,7 +38,9 @@ from localize import RobustSolver
 from planner.design import DesignOptions, design
 from planner.plan import dump_plan
 
+from ..runner import map_fingerprint
 from ..sim import Emitter, SimOptions
+from ..sim.raytrace import RayTraceOptions, RayTracer
 from ..trials import draw_protocol_emitters, run_trial
 from .spec import ESTIMATORS, PaperStudy, scenario_named
 
@@ -138,11 +140,25 @@ class TrialContext:
     plans: Mapping[str, str]
     emitters: tuple[Emitter, ...]
     simulation: SimOptions = SimOptions()
+    raytrace: RayTraceOptions | None = None
 
 
-# Per worker process: plans parsed once, and one robust solver per compiled size.
+# Per worker process: plans parsed once, one robust solver per compiled size, and one ray
+# tracer per map and options (its scene is loaded and its kernels compiled once).
 _PLAN_CACHE: dict[str, PlanFile] = {}
 _SOLVERS: dict[int, RobustSolver] = {}
+_TRACERS: dict[tuple[str, RayTraceOptions], RayTracer] = {}
+
+
+def _tracer_for(plan: PlanFile, options: RayTraceOptions | None,
+                freq_hz: float) -> RayTracer | None:
+    if options is None:
+        return None
+    key = (map_fingerprint(plan.world), options)
+    tracer = _TRACERS.get(key)
+    if tracer is None:
+        tracer = _TRACERS[key] = RayTracer(plan.world, freq_hz=freq_hz, options=options)
+    return tracer
 
 
 def plan_from_text(text: str) -> PlanFile:
@@ -197,7 +213,8 @@ def trial_task(context: TrialContext, key: Sequence[Any]) -> dict[str, Any]:
     fixes = run_trial(plan, em, np.random.default_rng(_noise_seed(context.seed, scenario,
                                                                   planner, int(j))),
                       options=context.simulation, estimators=ESTIMATORS,
-                      solver=_solver_for(plan))
+                      solver=_solver_for(plan),
+                      propagation=_tracer_for(plan, context.raytrace, em.freq_hz))
     out: dict[str, Any] = {"emitter": {"x": em.x, "y": em.y, "pt_dbm": em.pt_dbm,
                                        "f_hz": em.freq_hz}}
     for name, fix in fixes.items():
