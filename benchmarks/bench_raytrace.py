@@ -11,9 +11,12 @@ python).  Three measurements:
         depth compiles its kernels; the second is the steady cost), rows heard, and the
         ray-traced minus Friis power of the noise-free readings;
     python benchmarks/bench_raytrace.py localize PLAN... [--trials 20] [--depth 2]
+            [--variants 'NAME=knob:value;knob:value,...'] [--cache DIR]
         the paper and robust estimators on Friis and on ray-traced logs of the same
         emitters (the protocol's draws) with the same noise: fixes, share of all logs
-        within 2 m, mean and median error, 95 % ellipse and credible-region coverage.
+        within 2 m, mean and median error, 95 % ellipse and credible-region coverage; each
+        --variants entry reruns the robust estimator with those localize() keywords on the
+        same logs (kept in --cache, so a rerun only localizes).
 """
 
 from __future__ import annotations
@@ -33,11 +36,13 @@ sys.path.insert(0, str(ROOT))
 from geometry import load_map  # noqa: E402
 from geometry.maps import PAPER_MAP  # noqa: E402
 from geometry.planfile import load_plan  # noqa: E402
-from localize import RobustSolver  # noqa: E402
+import shapely  # noqa: E402
+
+from localize import ESTIMATORS, RobustSolver, RssLog, localize  # noqa: E402
 from studies.sim import Emitter, SimOptions, simulate_log  # noqa: E402
 from studies.sim.raytrace import RayTraceOptions, RayTracer  # noqa: E402
 from studies.sim.rf import received_power_dbm  # noqa: E402
-from studies.trials import draw_protocol_emitters, run_trial  # noqa: E402
+from studies.trials import TrialOutcome, draw_protocol_emitters, ellipse_holds  # noqa: E402
 
 
 def _los(args: argparse.Namespace) -> None:
@@ -111,35 +116,83 @@ def _row(name: str, outcomes: list) -> str:
             f"{ell_s} | {reg_s} |")
 
 
+def _cached_log(cache: Path, plan, em: Emitter, seed: list[int], tracer) -> dict:
+    """The trial's log (the protocol's options, noise seeded by ``seed``), ray-traced when
+    ``tracer`` is given; kept in ``cache`` so estimator variants reuse it."""
+    name = cache / (f"{'rt' if tracer is not None else 'friis'}-" + "-".join(map(str, seed))
+                    + ".npz")
+    if name.exists():
+        with np.load(name, allow_pickle=False) as z:
+            return {k: z[k] for k in z.files}
+    cols = simulate_log(plan, em, SimOptions(), rng=np.random.default_rng(seed),
+                        propagation=tracer)
+    cache.mkdir(parents=True, exist_ok=True)
+    np.savez(name, **{k: np.asarray(v) for k, v in cols.items()})
+    return cols
+
+
+def _fixes(plan, em: Emitter, cols: dict, solver, variant: dict) -> dict:
+    log = RssLog.from_columns(cols, source="trial")
+    out = {}
+    for est in ESTIMATORS:
+        e = localize(log, plan=plan, estimator=est, solver=solver, **variant).estimate
+        err = (float(np.hypot(e.x - em.x, e.y - em.y))
+               if e.success and e.x is not None else None)
+        region = (None if e.region is None
+                  else bool(e.region.covers(shapely.Point(em.x, em.y))))
+        out[est] = TrialOutcome(est, bool(e.success), e.x, e.y, err,
+                                ellipse_holds(e, em.x, em.y) if err is not None else None,
+                                int(e.lines_used), region)
+    return out
+
+
+def _variants(text: str) -> dict[str, dict]:
+    """``name=key:value;key:value,...``: robust-estimator keyword sets to compare."""
+    out: dict[str, dict] = {"default": {}}
+    for item in filter(None, text.split(",")):
+        name, _, kv = item.partition("=")
+        out[name] = {k: float(v) for k, v in (p.split(":") for p in kv.split(";") if p)}
+    return out
+
+
 def _localize(args: argparse.Namespace) -> None:
     solver = RobustSolver()
-    print("| plan, propagation, estimator | fixes | within 2 m (of all logs) | mean error (m) "
-          "| median error (m) | 95 % ellipse holds | region holds (logs with one) |")
+    variants = _variants(args.variants)
+    print("| plan, propagation, estimator (robust knobs) | fixes | within 2 m (of all logs) "
+          "| mean error (m) | median error (m) | 95 % ellipse holds | region holds (logs with "
+          "one) |")
     print("|---|---|---|---|---|---|---|")
     t0 = time.perf_counter()
     for k, path in enumerate(args.plans):
         plan = load_plan(path)
+        name = Path(path).parent.name if Path(path).name == "plan.yaml" else Path(path).stem
+        cache = Path(args.cache) / name / f"depth{args.depth}"
         emitters = draw_protocol_emitters(plan.world, args.trials,
                                           np.random.default_rng([args.seed, k]))
-        tracer = RayTracer(plan.world, freq_hz=emitters[0].freq_hz,
-                           options=RayTraceOptions(max_depth=args.depth))
-        res: dict[tuple[str, str], list] = {}
+        tracer = None
+        res: dict[tuple[str, str, str], list] = {}
         rt_seconds = []
         for j, em in enumerate(emitters):
-            for prop in ("friis", "raytrace"):
+            for prop in args.propagation.split(","):
+                if prop == "raytrace" and tracer is None:
+                    tracer = RayTracer(plan.world, freq_hz=em.freq_hz,
+                                       options=RayTraceOptions(max_depth=args.depth))
                 t = time.perf_counter()
-                fixes = run_trial(plan, em, np.random.default_rng([args.seed, k, j]),
-                                  options=SimOptions(), solver=solver,
-                                  propagation=tracer if prop == "raytrace" else None)
+                cols = _cached_log(cache, plan, em, [args.seed, k, j],
+                                   tracer if prop == "raytrace" else None)
                 if prop == "raytrace":
                     rt_seconds.append(time.perf_counter() - t)
-                for est, fix in fixes.items():
-                    res.setdefault((prop, est), []).append(fix)
-        name = Path(path).parent.name if Path(path).name == "plan.yaml" else Path(path).stem
-        for (prop, est), outcomes in res.items():
-            print(_row(f"{name}, {prop}, {est}", outcomes), flush=True)
-        print(f"<!-- {name}: ray-traced trial (log + both fixes) median "
-              f"{statistics.median(rt_seconds):.1f} s -->", flush=True)
+                for vname, variant in variants.items():
+                    for est, fix in _fixes(plan, em, cols, solver, variant).items():
+                        if est == "paper" and vname != "default":
+                            continue
+                        res.setdefault((prop, est, vname), []).append(fix)
+        for (prop, est, vname), outcomes in sorted(res.items()):
+            label = f"{name}, {prop}, {est}" + ("" if est == "paper" else f" ({vname})")
+            print(_row(label, outcomes), flush=True)
+        if rt_seconds:
+            print(f"<!-- {name}: ray-traced log median {statistics.median(rt_seconds):.1f} s "
+                  f"(cached logs count as ~0) -->", flush=True)
     print(f"\n{time.perf_counter() - t0:.0f} s in all")
 
 
@@ -157,6 +210,12 @@ def main() -> None:
     p.add_argument("--trials", type=int, default=20)
     p.add_argument("--depth", type=int, default=2)
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--propagation", default="friis,raytrace")
+    p.add_argument("--cache", default="/tmp/bench_raytrace_logs",
+                   help="folder of the simulated logs, reused across runs")
+    p.add_argument("--variants", default="",
+                   help="robust knobs to compare besides the default, e.g. "
+                        "'fade=shadowing_db:4;shadowing_corr_m:0.5'")
     args = ap.parse_args()
     {"los": _los, "log": _log, "localize": _localize}[args.what](args)
 
