@@ -238,3 +238,16 @@ def test_the_paper_study_names_ray_tracing_only_when_asked():
     assert "propagation" not in PaperStudy(trials=1).header()
     traced = PaperStudy(trials=1, raytrace=RayTraceOptions(max_depth=1)).header()
     assert traced["propagation"]["raytrace"]["max_depth"] == 1
+
+
+def test_the_paper_study_fails_the_same_way_without_the_extra(monkeypatch, capsys, tmp_path):
+    _no_extra(monkeypatch)
+    try:
+        status = cli.main(["paper", "--propagation", "raytrace", "--trials", "1",
+                           "--out", str(tmp_path / "study")])
+    finally:
+        env.raytrace_problem.cache_clear()
+    assert status == 2
+    assert capsys.readouterr().err.startswith(
+        "run-study: error: --propagation: expected a usable ray tracer")
+    assert not (tmp_path / "study").exists()
