@@ -216,7 +216,6 @@ def test_raytrace_without_a_new_llvm_says_which_it_found(monkeypatch):
     assert problem.startswith("no system libLLVM >= 17 (found: 14, 15)")
 
 
-@pytest.mark.slow
 def test_a_library_that_fails_is_found_out_in_a_child(tmp_path):
     fake = tmp_path / "libLLVM-19.so"
     fake.write_bytes(b"not a library")
