@@ -131,6 +131,29 @@ def test_auto_short_of_the_target_keeps_the_best_with_a_note(hall):
     assert "below the target" in s.notes[0]
 
 
+def test_a_voronoi_phase_that_breaks_the_rules_is_planned_again(hall, monkeypatch):
+    import dataclasses
+
+    import planner.schedule as schedule_module
+
+    real = schedule_module._design_phase
+    calls: list[int] = []
+
+    def first_one_infeasible(job):
+        plan = real(job)
+        calls.append(job.options.seed)
+        if len(calls) == 1:
+            return dataclasses.replace(plan, metrics=dataclasses.replace(plan.metrics, eta=100.0))
+        return plan
+
+    monkeypatch.setattr(schedule_module, "_design_phase", first_one_infeasible)
+    s = plan_schedule(hall, ["sq"], OMNI, DEFAULT_WEIGHTS, options=TINY,
+                      schedule=ScheduleOptions(phases=2, method="voronoi"))
+    # Two cells, then the broken one again on the whole map with a seed of its own.
+    assert len(calls) == 3 and len(set(calls)) == 3
+    assert len(s.phases) == 2 and all(p.metrics.eta == 0.0 for p in s.phases)
+
+
 def test_order_phases_takes_the_shortest_path(two_phases):
     p0, p1 = two_phases.phases
     assert order_phases([p0, p1, p0]) in ([0, 2, 1], [1, 0, 2], [2, 0, 1], [1, 2, 0])
@@ -142,3 +165,62 @@ def test_a_swarm_that_fits_nowhere_is_refused():
         plan_schedule(tiny, ["hex"], OMNI, DEFAULT_WEIGHTS, options=TINY,
                       schedule=ScheduleOptions(phases=2))
     assert info.value.field == "shapes"
+
+
+@pytest.mark.slow
+def test_voronoi_cells_on_a_dask_cluster_give_the_local_schedule(hall):
+    distributed = pytest.importorskip("distributed")
+    opts = ScheduleOptions(phases=2, method="voronoi")
+    local = plan_schedule(hall, ["tri", "sq"], OMNI, DEFAULT_WEIGHTS, options=TINY, schedule=opts)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None, silence_logs=50) as cluster:
+        with distributed.Client(cluster) as client:
+            remote = plan_schedule(hall, ["tri", "sq"], OMNI, DEFAULT_WEIGHTS, options=TINY,
+                                   schedule=opts, scheduler=client)
+    assert dump_schedule(remote) == dump_schedule(local)
+
+
+@pytest.mark.slow
+def test_an_unreachable_dask_scheduler_is_named():
+    hall = map_from_polygons([[0, 0], [40, 0], [40, 12], [0, 12]], source="hall")
+    with pytest.raises(InputError) as info:
+        plan_schedule(hall, ["sq"], OMNI, DEFAULT_WEIGHTS, options=TINY,
+                      schedule=ScheduleOptions(phases=2, method="voronoi"),
+                      scheduler="tcp://127.0.0.1:1")
+    assert info.value.field == "address" and "127.0.0.1:1" in str(info.value)
+
+
+def test_a_version_2_plan_is_simulated_phase_by_phase(two_phases, tmp_path, capsys):
+    import json
+    import math
+
+    from localize.cli import main as localize_main
+    from studies.sim.simulate import Emitter, SimOptions, simulate_log, write_log
+
+    path = tmp_path / "plan.yaml"
+    path.write_text(dump_schedule(two_phases))
+    plan = load_plan(path)
+    centre = np.mean([p.centroid for p in plan.phases[1].patrols], axis=0)
+    log = simulate_log(plan, Emitter(*centre), SimOptions(laps=2), rng=0)
+    for k, rid in enumerate(plan.robot_ids):
+        rows = log["robot"] == rid
+        assert np.all(np.diff(log["t"][rows]) > 0)
+        xy = np.stack([log["x_true"][rows], log["y_true"][rows]], axis=-1)
+        # Every vertex of its route in each phase, and every corner of its transit.
+        (move,) = [t for t in plan.transits if t.robot == rid]
+        for point in [*plan.phases[0].patrols[k].waypoints, *plan.phases[1].patrols[k].waypoints,
+                      *move.waypoints]:
+            assert np.min(np.hypot(*(xy - point).T)) < 1e-9
+        # Phase 0 first (two laps), then the transit, then phase 1: the drive ends where
+        # phase 1's route starts, facing its first edge.
+        assert np.allclose(xy[0], plan.phases[0].patrols[k].waypoints[0], atol=1e-12)
+        assert np.allclose(xy[-1], plan.phases[1].patrols[k].waypoints[0], atol=1e-12)
+        assert log["yaw_true"][rows][-1] == pytest.approx(
+            plan.phases[1].patrols[k].headings[0], abs=1e-9)
+    # The whole mission's log goes through the localizer with its plan.
+    write_log(log, tmp_path / "log.csv")
+    assert localize_main([str(tmp_path / "log.csv"), "--plan", str(path), "--no-region",
+                          "--json"]) == 0
+    got = json.loads(capsys.readouterr().out.splitlines()[-1])
+    # An emitter amid phase 1's routes: the transits' lines do not spoil its fix.
+    assert got["success"] and math.hypot(got["x"] - centre[0], got["y"] - centre[1]) < 0.5
