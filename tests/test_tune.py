@@ -2,7 +2,7 @@
 stale trials, two processes on one SQLite storage, a tiny study end to end, bad input.
 
 Most tests drive :func:`studies.tune.run_tune` with a task that does not plan
-(``tests._study_tasks.LoggedTuneTask``: it logs each start and end), so that the loop's
+(``_study_tasks.LoggedTuneTask`` in ``tests/``: it logs each start and end), so that the loop's
 guarantees are checked in well under a second a test; one test runs the real command.
 """
 
@@ -220,7 +220,8 @@ run_tune(spec, open_tune_study(spec, open_storage(url)), budget=budget,
 
 
 def _driver(url, log, budget, seconds):
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    # The driver imports the project and the tests' helpers, as pytest's own path does.
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), str(ROOT / "tests")])}
     return subprocess.Popen([sys.executable, "-c", _DRIVER, url, str(log), str(budget),
                              str(seconds)], cwd=ROOT, env=env, stderr=subprocess.PIPE)
 
