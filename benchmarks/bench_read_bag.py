@@ -30,6 +30,7 @@ sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from bench_geometry import machine  # noqa: E402
+from bench_read_log import repeat_times  # noqa: E402
 from geometry.planfile import load_plan  # noqa: E402
 from localize import localize, read_log  # noqa: E402
 from localize.bags import BagOptions, read_bag  # noqa: E402
@@ -70,15 +71,6 @@ def _patrol(plan, minutes: float) -> tuple[dict, dict, dict]:
     return poses, readings, csv_rows
 
 
-def _times(repeat: int, call) -> list[float]:
-    out = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        call()
-        out.append(time.perf_counter() - t0)
-    return out
-
-
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("plan", nargs="?", default=DEFAULT)
@@ -107,7 +99,7 @@ def main() -> None:
         write_log(csv_rows, csv)
         w = time.perf_counter() - t0
         ref = read_log(csv)
-        ts = _times(args.repeat, lambda: read_log(csv))
+        ts = repeat_times(args.repeat, lambda: read_log(csv))
         print(f"| CSV | {csv.stat().st_size / 1e6:.1f} MB | {w:.1f} | {min(ts):.2f} | "
               f"{statistics.median(ts):.2f} | {len(ref)} |")
         for storage in () if args.skip_bags else ("sqlite3", "mcap"):
@@ -117,7 +109,7 @@ def main() -> None:
             w = time.perf_counter() - t0
             size = sum(f.stat().st_size for f in bag.iterdir())
             got = read_bag(bag, options).log
-            ts = _times(args.repeat, lambda: read_bag(bag, options))
+            ts = repeat_times(args.repeat, lambda: read_bag(bag, options))
             dx = float(np.max(np.hypot(got.x - ref.x, got.y - ref.y)))
             print(f"| {storage} bag | {size / 1e6:.1f} MB | {w:.1f} | {min(ts):.2f} | "
                   f"{statistics.median(ts):.2f} | {len(got)} (max pose difference "

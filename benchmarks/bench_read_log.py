@@ -28,7 +28,8 @@ from geometry.errors import InputError  # noqa: E402
 from localize import read_log  # noqa: E402
 
 
-def _times(repeat: int, call) -> list[float]:
+def repeat_times(repeat: int, call) -> list[float]:
+    """Wall seconds of ``repeat`` calls of ``call()``."""
     out = []
     for _ in range(repeat):
         t0 = time.perf_counter()
@@ -59,9 +60,9 @@ def main() -> None:
         broken = Path(tmp) / "broken.csv"
         broken.write_text(text.rstrip("\n").rsplit("\n", 1)[0] + "\nr1,1e9,0,0,0,a0,0,x\n",
                           encoding="utf-8")
-        rows = [("read", _times(args.repeat, lambda: read_log(good)))]
+        rows = [("read", repeat_times(args.repeat, lambda: read_log(good)))]
         if args.rows == 100_000:
-            rows.append(("locate the bad last row", _times(args.repeat, lambda: _locate(broken))))
+            rows.append(("locate the bad last row", repeat_times(args.repeat, lambda: _locate(broken))))
     print(f"machine: {machine()}")
     print("| case | rows | best | median | target |")
     print("|---|---|---|---|---|")
