@@ -21,7 +21,7 @@ from pathlib import Path
 
 import optuna
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from optuna.trial import TrialState
 
@@ -77,6 +77,9 @@ _summaries = st.builds(
 
 @settings(max_examples=200, deadline=None)
 @given(st.lists(_summaries, min_size=2, max_size=8))
+# Taus 1e-12 apart once ranked apart but scored equal: both now compare tau to 1e-6.
+@example([WeightSummary((1.0, 1.0, 1.0, 1.0), 2, 0, 0.0, None, 0.0, 0.0),
+          WeightSummary((1.0, 1.0, 1.0, 1.0), 2, 0, 0.0, None, 1e-12, 0.0)])
 def test_summary_score_orders_as_the_sweep_ranks(summaries):
     by_rank = sorted(summaries, key=summary_rank)
     by_score = sorted(summaries, key=lambda s: summary_score(s, 40))

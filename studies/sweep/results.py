@@ -98,13 +98,17 @@ def summarize(rows: Sequence[SweepRow]) -> list[WeightSummary]:
 def summary_rank(s: WeightSummary) -> tuple[Any, ...]:
     """Sort key of "best" (smallest first) for one weight vector (see :data:`CRITERION`)."""
     err = math.inf if s.mean_error_m is None else s.mean_error_m
-    return (s.infeasible, -s.success_rate, err, -s.tau, s.weights)
+    return (s.infeasible, -s.success_rate, err, -round(s.tau, _TAU_DIGITS), s.weights)
 
 
 #: The share of a success-rate step that the error and tau terms of :func:`summary_score`
 #: may span, and the share of that which tau may span.
 _ERROR_SPAN = 0.5
 _TAU_SPAN = 1e-6
+#: tau is ranked to 1e-6 of the map's area: finer differences are below what one float
+#: score can hold beside the success and error terms (1e-6 of tau is 1e-12 of the score's
+#: tail), and below anything a patrol's coverage means.
+_TAU_DIGITS = 6
 
 
 def summary_score(s: WeightSummary, trials: int) -> float:
@@ -127,7 +131,7 @@ def summary_score(s: WeightSummary, trials: int) -> float:
         one step of the term before it, so the score orders summaries as
         :func:`summary_rank` does: by infeasible plans, then success, then error; tau
         breaks ties of the error (exactly when no trial succeeded, else only between
-        errors closer than about 1e-6 of g).  Optuna's TPE and CMA-ES samplers use only
+        errors closer than about 1e-6 of g), compared to 1e-6 as :func:`summary_rank` does.  Optuna's TPE and CMA-ES samplers use only
         the order of the values, so nothing else of the score matters to them.
 
     Examples
@@ -142,7 +146,7 @@ def summary_score(s: WeightSummary, trials: int) -> float:
     miss = 1.0 - s.success_rate
     err = s.mean_error_m
     g = 1.0 if err is None else err / (err + 1.0)
-    tail = g * (1.0 - _TAU_SPAN) + _TAU_SPAN * (1.0 - s.tau)
+    tail = g * (1.0 - _TAU_SPAN) + _TAU_SPAN * (1.0 - round(s.tau, _TAU_DIGITS))
     return float(s.infeasible + 0.5 * (miss + _ERROR_SPAN * tail / (trials + 1)))
 
 
