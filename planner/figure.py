@@ -93,8 +93,13 @@ def _draw_regions(ax: Axes, plan: Plan, coverage: Coverage, colours: list[str]) 
 def _draw_walls(ax: Axes, world: Map) -> None:
     bx, by = np.asarray(world.boundary.exterior.coords)[:, :2].T
     ax.plot(bx, by, color=BOUNDARY_COLOUR, linewidth=1.2, zorder=4)
-    for ob in world.obstacles:
-        ox, oy = np.asarray(ob.exterior.coords)[:, :2].T
+    if world.obstacles:
+        # One line of NaN-separated rings: a SLAM map's hundred specks as a hundred
+        # artists cost most of a schedule figure's drawing time.
+        gap = np.full((1, 2), np.nan)
+        rings = [np.vstack([np.asarray(ob.exterior.coords)[:, :2], gap])
+                 for ob in world.obstacles]
+        ox, oy = np.concatenate(rings).T
         ax.plot(ox, oy, color=BOUNDARY_COLOUR, linewidth=0.8, zorder=4)
 
 

@@ -232,8 +232,11 @@ def drivable(world: Map, space: TransitSpace) -> shapely.Geometry:
     if count <= 1:
         return world.free
     big = int(np.argmax(np.bincount(labels)))
-    others = shapely.multipoints(nodes[labels != big])
-    cut = shapely.buffer(others, space.clearance + 3.0 * space.cell, quad_segs=2)
+    # One disc per node, then their union: GEOS buffers a MultiPoint of a few hundred
+    # points some 200× slower (8 s on the cluttered site) for the same polygon.
+    discs = shapely.buffer(shapely.points(nodes[labels != big]),
+                           space.clearance + 3.0 * space.cell, quad_segs=2)
+    cut = shapely.union_all(discs)
     return polygonal(shapely.difference(world.free, cut))
 
 

@@ -4,6 +4,7 @@ after an interrupt and after SIGKILL, and bad input through the real command."""
 from __future__ import annotations
 
 import csv
+import json
 import os
 import shutil
 import signal
@@ -123,27 +124,32 @@ def test_files_columns_and_paired_emitters(full_run):
 def test_same_seed_interrupted_and_resumed_gives_identical_results(full_run, tmp_path):
     """A second run of the same seed, resumed in the plan stage, interrupted in the trial
     stage and resumed again, writes the same results.csv and plans.  To keep the test cheap
-    it starts from a store holding two of the four directional plans (each costs ~10 s of
-    GEOS scoring even at these budgets); the other two directional plans, the omni plans
-    and every trial are computed afresh."""
+    it starts from a store holding every task of the first run but those of two scenarios
+    (one directional plan costs ~10 s of GEOS scoring even at these budgets): their plans
+    and all their trials are computed afresh."""
     out = tmp_path / "again"
     out.mkdir()
-    kept = {"directional_hex_hex_hex_hex", "directional_tri_tri_sq_hex"}
+    redo = {"directional_sq_sq_sq_sq", "omni_hex_hex_hex_hex"}
     lines = (full_run / STORE_NAME).read_text().splitlines(keepends=True)
-    prefix = [lines[0]] + [ln for ln in lines[1:]
-                           if any(f'"key":["plan","{name}"]' in ln for name in kept)]
-    assert len(prefix) == 1 + len(kept)
+    prefix = [lines[0]] + [ln for ln in lines[1:] if json.loads(ln)["key"][1] not in redo]
+    pending = len(redo) * (1 + len(PLANNERS) * TRIALS)
+    assert len(prefix) == len(lines) - pending
     (out / STORE_NAME).write_text("".join(prefix))
+    new_trials = []
 
-    def stop_after_five_trials(p):
-        if p.stage == "trials" and p.key is not None and p.done >= 5:
-            raise KeyboardInterrupt
+    def stop_after_five_new_trials(p):
+        if p.stage == "trials" and p.key is not None:
+            new_trials.append(p.key)
+            if len(new_trials) >= 5:
+                raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
-        run_paper_study(STUDY, out, workers=2, progress=stop_after_five_trials)
+        run_paper_study(STUDY, out, workers=2, progress=stop_after_five_new_trials)
     stored = (out / STORE_NAME).read_text().splitlines()
-    # Every plan and five trials: the in-flight trials were not stored.
-    assert len(stored) == 1 + len(SCENARIOS) + 5
+    # Every plan and five new trials, all of the scenarios redone: in-flight trials were
+    # not stored.
+    assert len(stored) == len(prefix) + len(redo) + 5
+    assert {tuple(k)[1] for k in new_trials} <= redo
     assert not (out / "results.csv").exists()
     # Resumed in this process (workers=1): the worker count does not change the results.
     run = run_paper_study(STUDY, out, workers=1)
@@ -160,10 +166,11 @@ def test_sigkilled_run_resumes_to_the_same_results(full_run, tmp_path):
     out = tmp_path / "killed"
     out.mkdir()
     lines = (full_run / STORE_NAME).read_bytes().split(b"\n")
-    plans_end = 1 + len(SCENARIOS)
-    # A store as an earlier kill leaves it: all plans, a few trials, a cut-short last line.
-    (out / STORE_NAME).write_bytes(b"\n".join(lines[:plans_end + 4]) + b"\n"
-                                   + lines[plans_end + 4][:25])
+    total = 1 + len(SCENARIOS) + len(SCENARIOS) * len(PLANNERS) * TRIALS
+    # A store as an earlier kill leaves it: all plans, all but nine trials (to keep the
+    # test cheap), a cut-short last line.
+    cut = total - 9
+    (out / STORE_NAME).write_bytes(b"\n".join(lines[:cut]) + b"\n" + lines[cut][:25])
     start = (out / STORE_NAME).read_bytes().count(b"\n")
     proc = subprocess.Popen(_command("--trials", str(TRIALS), "--seed", "0", "--workers", "2",
                                      "--out", str(out), "--quiet", *TINY_ARGS),
@@ -184,7 +191,6 @@ def test_sigkilled_run_resumes_to_the_same_results(full_run, tmp_path):
         proc.wait(timeout=60)
     assert proc.returncode == -signal.SIGKILL
     grown = (out / STORE_NAME).read_bytes().count(b"\n")
-    total = 1 + len(SCENARIOS) + len(SCENARIOS) * len(PLANNERS) * TRIALS
     assert start + 1 < grown < total, "the kill did not land in the middle of the trials"
     # Resumed without --quiet: the progress bars go to stderr, a summary to stdout.
     done = subprocess.run(_command("--trials", str(TRIALS), "--seed", "0", "--workers", "2",
