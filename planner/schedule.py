@@ -17,8 +17,8 @@ phase 0 for ``laps`` laps, transits, patrols phase 1, and so on; the schedule's 
   the earlier phases left, plus a band of ``margin`` around it; one phase after another.
 
 ``phases=None`` (auto) takes the fewest phases that reach ``target_tau``, at most
-``max_phases`` (voronoi: it tries growing counts, skipping those the coverage per phase
-seen so far cannot bring to the target, :func:`_next_count`; residual: it adds phases
+``max_phases`` (voronoi: it tries growing counts, each predicted from the coverage seen so
+far by :func:`_next_count`; residual: it adds phases
 until the target is reached); when none does, the best schedule found is returned with
 ``reached=False`` and a note (``plan-routes`` prints it as a warning).  The phases are
 then ordered for short transits (:func:`order_phases`) and each robot gets a transit from
@@ -541,12 +541,30 @@ def plan_schedule(world: Map, shapes: Sequence[str], sensing: Sensing,
 def _next_count(n: int, tau: float, schedule: ScheduleOptions) -> int:
     """The next phase count auto tries after ``n`` phases reached ``tau``.
 
-    The union of phases grows less than in proportion to their number (they overlap), so
-    ``n * target / tau`` phases is the fewest that could reach the target at the coverage
-    per phase seen so far; counts below it are skipped (for n = 1 this is target / τ₁, as no
-    placement triangulates more than the best single one).
+    After the single placement (n = 1), ``target / τ₁``: no placement triangulates more than
+    the best single one, so fewer phases cannot reach the target.  After a schedule of n
+    phases, the count that a coverage model predicts: if every phase triangulates the same
+    share of what the others leave, 1 − τ(m) = (1 − τ(n))^(m/n), so the target needs
+    m = n · ln(1 − target) / ln(1 − τ(n)) phases.  Phases of more, smaller cells overlap
+    more (each cell is grown by the margin), so the model does not predict too few the way
+    the proportional rule n · target / τ(n) did (on the cluttered site it stepped
+    14, 18, 23, 24 and never reached 0.9); at least n + 1, at most ``max_phases``.
+
+    Examples
+    --------
+    >>> o = ScheduleOptions(phases=None, target_tau=0.9, max_phases=40)
+    >>> _next_count(1, 0.067, o), _next_count(14, 0.71, o), _next_count(14, 0.95, o)
+    (14, 27, 15)
     """
-    want = math.ceil(n * schedule.target_tau / tau - 1e-9) if tau > 0 else n + 1
+    target = schedule.target_tau
+    if tau <= 0:
+        want = n + 1
+    elif n == 1:
+        want = math.ceil(target / tau - 1e-9)
+    elif tau >= 1.0 or target >= 1.0:
+        want = n + 1
+    else:
+        want = math.ceil(n * math.log1p(-target) / math.log1p(-tau) - 1e-9)
     return int(min(max(n + 1, want), schedule.max_phases))
 
 

@@ -124,6 +124,23 @@ def test_auto_stops_at_the_target(hall):
     assert len(s.phases) == 1 and s.reached and s.tau >= 0.01 and s.notes == ()
 
 
+@settings(max_examples=200, deadline=None)
+@given(st.integers(2, 40), st.floats(0.01, 0.99), st.floats(0.05, 0.99),
+       st.integers(3, 200))
+def test_auto_count_is_the_coverage_model_s_fewest(n, tau, target, most):
+    from planner.schedule import _next_count
+
+    m = _next_count(n, tau, ScheduleOptions(phases=None, target_tau=target, max_phases=most))
+    assert min(n + 1, most) <= m <= most
+
+    def model(k):
+        return 1.0 - (1.0 - tau) ** (k / n)
+
+    if n + 1 < m < most:
+        # The model's fewest: m phases reach the target, m - 1 do not.
+        assert model(m) >= target - 1e-9 and model(m - 1) < target + 1e-9
+
+
 def test_auto_short_of_the_target_keeps_the_best_with_a_note(hall):
     s = plan_schedule(hall, ["sq"], OMNI, DEFAULT_WEIGHTS, options=TINY,
                       schedule=ScheduleOptions(method="voronoi", target_tau=1.0, max_phases=2))
