@@ -1,5 +1,7 @@
 """Issue 16 with the ray tracer (Sionna RT): skipped, with the reason, where the
-``[raytrace]`` extra or a system libLLVM >= 17 is missing.
+``[raytrace]`` extra or a system libLLVM >= 17 is missing, unless the environment sets
+``EMITTER_PATROL_REQUIRE_RAYTRACE=1`` (CI does, having installed both): then a missing piece
+fails the module instead of skipping it.
 
 One small room with a pillar, a few hundred receivers, depth <= 2, 1e4 rays; the tracers are
 built once per module since loading a scene and compiling its kernels takes seconds.
@@ -8,6 +10,7 @@ built once per module since loading a scene and compiling its kernels takes seco
 from __future__ import annotations
 
 import math
+import os
 
 import numpy as np
 import pytest
@@ -17,12 +20,15 @@ from geometry.planfile import PlanFile
 from studies.sim import Emitter, SimOptions, simulate_log
 from studies.sim.rf import received_power_dbm
 
+from studies.sim.raytrace_env import raytrace_problem
+
+_PROBLEM = raytrace_problem()
+if _PROBLEM is not None and os.environ.get("EMITTER_PATROL_REQUIRE_RAYTRACE") == "1":
+    pytest.fail(f"ray tracing is required here (EMITTER_PATROL_REQUIRE_RAYTRACE=1): {_PROBLEM}",
+                pytrace=False)
 pytest.importorskip("mitsuba", reason="the [raytrace] extra is not installed")
 
 from studies.sim.raytrace import RayTraceOptions, RayTracer  # noqa: E402
-from studies.sim.raytrace_env import raytrace_problem  # noqa: E402
-
-_PROBLEM = raytrace_problem()
 pytestmark = [pytest.mark.slow,
               pytest.mark.skipif(_PROBLEM is not None, reason=f"ray tracing: {_PROBLEM}")]
 
