@@ -28,7 +28,6 @@ each phase to the next (:func:`transits_between`).
 from __future__ import annotations
 
 import concurrent.futures as cf
-import itertools
 import math
 import multiprocessing
 from collections.abc import Callable, Sequence
@@ -50,7 +49,8 @@ from objectives import metrics
 from .design import DesignOptions, design, fits_map, separation_for
 from .partition import voronoi_cells
 from .plan import Plan, dump_schedule_plan
-from .transit import TransitSpace, transit_path
+from .phase_order import Transit, order_phases, transits_between
+from .transit import TransitSpace
 
 __all__ = ["METHODS", "DEFAULT_METHOD", "ScheduleOptions", "Transit", "Schedule",
            "schedule_tau", "order_phases", "transits_between", "plan_schedule", "dump_schedule"]
@@ -119,25 +119,6 @@ class ScheduleOptions:
             raise bad("speed", "a speed > 0 m/s")
         if self.margin is not None and not (math.isfinite(self.margin) and self.margin >= 0):
             raise bad("margin", "a distance >= 0 m")
-
-
-@dataclass(frozen=True)
-class Transit:
-    """One robot's drive from the end of one phase to the start of the next.
-
-    ``waypoints`` (k, 2) run from the robot's waypoint 0 of ``from_phase`` (where its last
-    lap ends) to its waypoint 0 of ``to_phase``.
-    """
-
-    robot: str
-    from_phase: int
-    to_phase: int
-    waypoints: np.ndarray
-
-    @property
-    def length(self) -> float:
-        """Length of the transit, metres."""
-        return float(np.sum(np.hypot(*np.diff(self.waypoints, axis=0).T)))
 
 
 @dataclass(frozen=True)
@@ -312,8 +293,12 @@ def _runner(workers: int, scheduler: Any = None) -> Runner:
         ctx = multiprocessing.get_context("spawn")
         pool = cf.ProcessPoolExecutor(min(workers, len(jobs)), mp_context=ctx,
                                       initializer=ignore_interrupts)
+        # Largest regions first, so that the workers finish together (a design's cost grows
+        # with its region); the plans do not depend on the order.
+        order = sorted(range(len(jobs)), key=lambda i: (-jobs[i].region.area, i))
         try:
-            return list(pool.map(_design_phase, jobs))
+            done = dict(zip(order, pool.map(_design_phase, [jobs[i] for i in order])))
+            return [done[i] for i in range(len(jobs))]
         except BaseException:
             # Ctrl-C or a failed cell: stop the other cells now instead of waiting for them.
             stop_workers(pool)
@@ -344,24 +329,71 @@ def _voronoi(world: Map, n: int, make: Callable[[shapely.Geometry, int], _PhaseJ
              margin: float, run: Runner) -> list[Plan]:
     """One placement per centroidal Voronoi cell (cells grown by ``margin``), in parallel."""
     cells = voronoi_cells(world, n, seed=0).cells
-    jobs = []
+    return [p for _, p in _design_cells(world, cells, make, margin, run, 0, n == 1)]
+
+
+#: Seed indices of the phases that split cells get, after those of fresh partitions
+#: (0 .. 2n: cells and their retries), so that no two designs of one schedule share a seed.
+_SPLIT_SEEDS = 100_000
+
+
+def _design_cells(world: Map, cells: Sequence[shapely.Geometry],
+                  make: Callable[[shapely.Geometry, int], _PhaseJob | None], margin: float,
+                  run: Runner, first: int, whole: bool = False
+                  ) -> list[tuple[int, Plan]]:
+    """(k, placement) for each cell k of ``cells`` that gets a placement keeping the rules.
+
+    Cell k is designed with seed index ``first + k`` (``whole``: on all of M).
+    """
+    jobs, owners = [], []
     for k, cell in enumerate(cells):
-        job = make(shapely.buffer(cell, margin), k) if n > 1 else make(world.free, k)
+        job = make(shapely.buffer(cell, margin), first + k) if not whole \
+            else make(world.free, first + k)
         # A cell the swarm does not fit: plan on the whole map around it instead.
-        job = job or make(shapely.buffer(cell, 4 * margin + 1.0), k) or make(world.free, k)
+        job = job or make(shapely.buffer(cell, 4 * margin + 1.0), first + k) \
+            or make(world.free, first + k)
         if job is not None:
             jobs.append(job)
+            owners.append(k)
     plans = run(jobs)
     # A design that ends with routes breaking the rules (η > 0; the cell was too tight for
     # the search) is planned again on the whole map; if that fails too, the phase is left out
     # (no robot could drive it).
     again = [k for k, p in enumerate(plans) if p.metrics.eta != 0.0]
     if again:
-        retry = [(k, make(world.free, len(cells) + k)) for k in again]
+        retry = [(k, make(world.free, first + len(cells) + k)) for k in again]
         retry = [(k, j) for k, j in retry if j is not None]
         for (k, _), p in zip(retry, run([j for _, j in retry])):
             plans[k] = p
-    return [p for p in plans if p.metrics.eta == 0.0]
+    return [(c, p) for c, p in zip(owners, plans) if p.metrics.eta == 0.0]
+
+
+def _split_worst(world: Map, done: list[tuple[shapely.Geometry, Plan]], k: int,
+                 make: Callable[[shapely.Geometry, int], _PhaseJob | None], margin: float,
+                 run: Runner, first: int) -> list[tuple[shapely.Geometry, Plan]]:
+    """``done`` (cell, placement) with its ``k`` cells of most untriangulated area split.
+
+    The two halves of each (a 2-cell centroidal partition of the cell) get fresh placements
+    (seed indices from ``first``) that replace the cell's; the other phases are kept as they
+    are, so a larger count costs two designs per split instead of a whole new partition.  A
+    cell neither of whose halves gets a placement keeping the rules keeps its own.
+    """
+    covered = _covered([p for _, p in done])
+    left = [shapely.difference(shapely.intersection(c, world.free), covered).area
+            for c, _ in done]
+    worst = sorted(range(len(done)), key=lambda i: (-left[i], i))[:k]
+    halves, parent = [], []
+    for i in worst:
+        sub = region_map(world, done[i][0])
+        if sub.free.is_empty or sub.area < 2 * _MIN_REGION:
+            continue
+        for half in voronoi_cells(sub, 2, seed=0).cells:
+            halves.append(half)
+            parent.append(i)
+    designed = _design_cells(world, halves, make, margin, run, first)
+    replaced = {parent[j] for j, _ in designed}
+    return ([d for i, d in enumerate(done) if i not in replaced]
+            + [(halves[j], p) for j, p in designed])
 
 
 def _residual(world: Map, n: int, make: Callable[[shapely.Geometry, int], _PhaseJob | None],
@@ -382,65 +414,6 @@ def _residual(world: Map, n: int, make: Callable[[shapely.Geometry, int], _Phase
             break
         plans += run([job])
     return plans
-
-
-# --------------------------------------------------------------------------- order, transits
-
-
-def _centre(plan: Plan) -> np.ndarray:
-    return np.mean([r.patrol.centroid for r in plan.robots], axis=0)
-
-
-def order_phases(plans: Sequence[Plan]) -> list[int]:
-    """The order of ``plans`` whose path through the swarms' centres is shortest.
-
-    Exhaustive over the orders for up to 8 phases (8! paths), greedy nearest neighbour
-    from every start beyond.  Ties go to the order first in lexicographic order, so the
-    result is deterministic.
-
-    Examples
-    --------
-    >>> order_phases([])
-    []
-    """
-    n = len(plans)
-    if n <= 2:
-        return list(range(n))
-    c = np.array([_centre(p) for p in plans])
-    d = np.hypot(*(c[:, None, :] - c[None, :, :]).transpose(2, 0, 1))
-    if n <= 8:
-        best = min(itertools.permutations(range(n)),
-                   key=lambda o: (round(sum(d[a, b] for a, b in zip(o, o[1:])), 9), o))
-        return list(best)
-    tours = []
-    for start in range(n):
-        order, left = [start], set(range(n)) - {start}
-        while left:
-            nxt = min(left, key=lambda j: (d[order[-1], j], j))
-            order.append(nxt)
-            left.remove(nxt)
-        tours.append((round(sum(d[a, b] for a, b in zip(order, order[1:])), 9), order))
-    return min(tours)[1]
-
-
-def transits_between(plans: Sequence[Plan], clearance: float,
-                     space: TransitSpace | None = None) -> list[Transit]:
-    """Each robot's transit from each phase to the next (:func:`planner.transit.transit_path`).
-
-    A robot's transit runs from its waypoint 0 in phase k (where its last lap ends) to its
-    waypoint 0 in phase k + 1: a short path on the whole map keeping ``clearance`` from
-    every wall (the routes of the other robots are not obstacles: they are driven at other
-    times).
-    """
-    if len(plans) < 2:
-        return []
-    space = space if space is not None else TransitSpace.build(plans[0].world, clearance)
-    out: list[Transit] = []
-    for k in range(len(plans) - 1):
-        for a, b in zip(plans[k].robots, plans[k + 1].robots):
-            path = transit_path(space, tuple(a.waypoints[0]), tuple(b.waypoints[0]))
-            out.append(Transit(a.id, k, k + 1, np.asarray(path, dtype=float)))
-    return out
 
 
 # --------------------------------------------------------------------------- facade
@@ -526,16 +499,45 @@ def plan_schedule(world: Map, shapes: Sequence[str], sensing: Sensing,
         return _finish(best, schedule, space, tried)
     best = run([first])
     tried.append({"phases": 1, "tau": round(schedule_tau(best), 9)})
-    n = 1
-    while schedule.phases is None and schedule_tau(best) < schedule.target_tau \
-            and n < schedule.max_phases:
-        n = _next_count(n, schedule_tau(best) if n == 1 else tau, schedule)
-        plans = _voronoi(world, n, make, margin, run)
-        tau = schedule_tau(plans)
-        tried.append({"phases": len(plans), "tau": round(tau, 9)})
-        if tau > schedule_tau(best) or tau >= schedule.target_tau:
-            best = plans
+    if schedule.phases is None:
+        best = _auto_count(world, best, schedule, make, margin, run, tried)
     return _finish(best, schedule, space, tried)
+
+
+def _auto_count(world: Map, single: list[Plan], schedule: ScheduleOptions,
+                make: Callable[[shapely.Geometry, int], _PhaseJob | None], margin: float,
+                run: Runner, tried: list[dict[str, Any]]) -> list[Plan]:
+    """Auto's count search after the single placement ``single`` (voronoi).
+
+    ⌈target / τ₁⌉ cells first (the phases ``--phases`` that count would design); then,
+    while the target is missed, the count :func:`_next_count` predicts, reached by
+    splitting the cells with most untriangulated area (:func:`_split_worst`), or by a fresh
+    partition when that would split every cell.  Appends each schedule tried to ``tried``;
+    returns the first that reaches the target, else the one with the highest τ_schedule.
+    """
+    best, target = single, schedule.target_tau
+    tau, done = schedule_tau(single), None
+    n, seeds = 1, _SPLIT_SEEDS
+    while tau < target and n < schedule.max_phases:
+        m = _next_count(n, tau, schedule)
+        if done is None or m - len(done) >= len(done):
+            cells = voronoi_cells(world, m, seed=0).cells
+            done = [(cells[k], p) for k, p in _design_cells(world, cells, make, margin, run,
+                                                           0, m == 1)]
+            step: dict[str, Any] = {}
+        else:
+            before = len(done)
+            done = _split_worst(world, done, m - before, make, margin, run, seeds)
+            seeds += 4 * (m - before)
+            step = {"split": m - before}
+            if len(done) <= before:
+                break  # no half kept the rules: more splits would not add phases
+        n, tau = len(done), schedule_tau([p for _, p in done])
+        tried.append({"phases": n, "tau": round(tau, 9), **step})
+        if tau > schedule_tau(best) or tau >= target:
+            best = [p for _, p in done]
+        n = max(n, m)
+    return best
 
 
 def _next_count(n: int, tau: float, schedule: ScheduleOptions) -> int:

@@ -141,6 +141,28 @@ def test_auto_count_is_the_coverage_model_s_fewest(n, tau, target, most):
         assert model(m) >= target - 1e-9 and model(m - 1) < target + 1e-9
 
 
+def test_auto_splits_the_worst_cells_and_keeps_the_others(hall, monkeypatch):
+    import planner.schedule as schedule_module
+
+    # One more phase each step, so that the third count is reached by splitting one cell.
+    monkeypatch.setattr(schedule_module, "_next_count",
+                        lambda n, tau, s: min(n + 1, s.max_phases))
+    opts = ScheduleOptions(method="voronoi", target_tau=1.0, max_phases=3)
+    runs = [plan_schedule(hall, ["sq"], OMNI, DEFAULT_WEIGHTS, options=TINY, schedule=opts)
+            for _ in range(2)]
+    tried = runs[0].search["tried"]
+    assert [t["phases"] for t in tried] == [1, 2, 3] and tried[2].get("split") == 1
+    assert "split" not in tried[1]
+    two = plan_schedule(hall, ["sq"], OMNI, DEFAULT_WEIGHTS, options=TINY,
+                        schedule=ScheduleOptions(phases=2, method="voronoi"))
+    # The cell that was not split keeps the placement of the 2-phase schedule.
+    routes = {tuple(np.round(p.robots[0].waypoints, 9).ravel()) for p in runs[0].phases}
+    kept = [tuple(np.round(p.robots[0].waypoints, 9).ravel()) in routes for p in two.phases]
+    assert sum(kept) == 1 and len(runs[0].phases) == 3
+    # Same seed, same schedule.
+    assert dump_schedule(runs[0]) == dump_schedule(runs[1])
+
+
 def test_auto_short_of_the_target_keeps_the_best_with_a_note(hall):
     s = plan_schedule(hall, ["sq"], OMNI, DEFAULT_WEIGHTS, options=TINY,
                       schedule=ScheduleOptions(method="voronoi", target_tau=1.0, max_phases=2))
