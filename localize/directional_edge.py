@@ -20,7 +20,7 @@ from .fitting import (
     fit_least_squares,
     log_sinc_db,
     reject,
-    sidelobe_excess,
+    sidelobe_worst,
     spacing,
 )
 from .groups import RunGroup
@@ -134,8 +134,8 @@ def fit_directional_edge(g: RunGroup, st: PeakOptions) -> PeakFit:
     the fit then puts beyond ``|G·θ| ≤ lobe_window`` are dropped and the fit redone once.
 
     No line with fewer than 4 main-lobe readings, a boresight within about 6° of the edge
-    (no lobe crossing), a reading above the sidelobe envelope of the fitted lobe
-    (:func:`localize.fitting.sidelobe_excess`), or a failed acceptance test
+    (no lobe crossing), a fitted lobe that is the sidelobe, or the weaker, of another
+    lobe heard above its sidelobe envelope (:func:`_two_lobes`), or a failed acceptance test
     (:func:`localize.fitting.accept`).  The direction is exact; moving the crossing by δ
     shifts the line by ``δ·|sin ψ|``: ``σ_perp² = (se(s_c)·|sin ψ|)² + floor²``.  A fit
     whose crossing lies beyond an end of the run gives the half-plane beyond the
@@ -162,23 +162,67 @@ def fit_directional_edge(g: RunGroup, st: PeakOptions) -> PeakFit:
     if int(lobe.sum()) < 4:
         return reject(g, f"too few readings in the main lobe ({int(lobe.sum())})",
                       n_readings=n, n_fit=int(lobe.sum()))
-    x0 = model.start(lobe, s_valid[lobe])
     bounds = ([-np.inf, lo - 2.0 * length, 0.05], [np.inf, hi + 2.0 * length, 1000.0])
     try:
-        res = model.fit(lobe, x0, bounds, st)
-        # Readings the fitted model puts beyond its main lobe are dropped, the fit redone.
-        inside = np.zeros_like(lobe)
-        inside[lobe] = np.abs(model.parts(res.x, lobe)[2]) <= st.lobe_window
-        if int(inside.sum()) >= 4 and not np.array_equal(inside, lobe):
-            lobe = inside
-            res = model.fit(lobe, res.x, bounds, st)
+        res, lobe = _fit_lobe(model, lobe, s_valid, bounds, st)
+        side = _two_lobes(model, res, s_valid, spacing(g, s_all), bounds, st)
     except (ValueError, np.linalg.LinAlgError):
         return reject(g, "fit failed", n_readings=n)
-    _, r2_all, x_all = model.parts(res.x, np.ones(n, dtype=bool))
-    side = sidelobe_excess(y_all, float(res.x[0]) - DB10 * np.log(r2_all), x_all, st)
     if side is not None:
         return reject(g, side, n_readings=n, n_fit=int(lobe.sum()), peak=float(res.x[1]),
                       params=tuple(map(float, res.x)))
     return accept(g, st, res, build, n=n, n_fit=int(lobe.sum()), lo=lo, hi=hi,
                   straight=(s_valid[lobe], y_all[lobe]), positions=model.positions[lobe],
                   bound=bound)
+
+
+def _fit_lobe(model: _LobeModel, lobe: np.ndarray, s_valid: np.ndarray,
+              bounds: tuple[Any, Any], st: PeakOptions) -> tuple[OptimizeResult, np.ndarray]:
+    """The lobe model fitted on the readings ``lobe`` from its grid start; readings the
+    fitted model puts beyond ``lobe_window`` are dropped and the fit redone once."""
+    res = model.fit(lobe, model.start(lobe, s_valid[lobe]), bounds, st)
+    inside = np.zeros_like(lobe)
+    inside[lobe] = np.abs(model.parts(res.x, lobe)[2]) <= st.lobe_window
+    if int(inside.sum()) >= 4 and not np.array_equal(inside, lobe):
+        lobe = inside
+        res = model.fit(lobe, res.x, bounds, st)
+    return res, lobe
+
+
+def _worst(model: _LobeModel, res: OptimizeResult) -> tuple[float, int] | None:
+    """The fitted lobe's largest sidelobe-envelope excess over all readings, and where."""
+    n = model.rss.size
+    _, r2_all, x_all = model.parts(res.x, np.ones(n, dtype=bool))
+    return sidelobe_worst(model.rss, float(res.x[0]) - DB10 * np.log(r2_all), x_all)
+
+
+def _two_lobes(model: _LobeModel, res: OptimizeResult, s_valid: np.ndarray, step: float,
+               bounds: tuple[Any, Any], st: PeakOptions) -> str | None:
+    """Why the fitted lobe ``res`` is not the emitter's main lobe, or None.
+
+    A reading above the fitted lobe's sidelobe envelope
+    (:func:`localize.fitting.sidelobe_excess`) may be the true main lobe, the fitted one
+    being its sidelobe; or, under multipath, the main lobe of a reflection (the antenna
+    sweeping over a wall's image of the emitter), or a fading crest.  The lobe around
+    that reading is fitted too: when it holds fewer than 4 readings it is no lobe, and
+    the fitted lobe stands; when its own envelope holds the fitted lobe, the fitted lobe
+    is its sidelobe and is refused; when neither lobe is a sidelobe of the other, they
+    are two main lobes, the emitter's and a reflection's, and the emitter's is the one
+    of the higher level ``P0`` (a reflection loses power in the wall and travels
+    further), so the fitted lobe is refused only when it is the weaker.
+    """
+    worst = _worst(model, res) if st.sidelobe_check else None
+    if worst is None or worst[0] <= st.sidelobe_margin_db:
+        return None
+    why = (f"a reading {worst[0]:.1f} dB above the sidelobe envelope of the fitted lobe: "
+           "the fitted lobe is a sidelobe")
+    other = _lobe_readings(s_valid, model.rss, worst[1], step)
+    if int(other.sum()) < 4:
+        return None
+    alt, _ = _fit_lobe(model, other, s_valid, bounds, st)
+    alt_worst = _worst(model, alt)
+    if alt_worst is None or alt_worst[0] <= st.sidelobe_margin_db:
+        return why
+    if float(alt.x[0]) > float(res.x[0]):
+        return why + f" (two main lobes; the other is {alt.x[0] - res.x[0]:.1f} dB stronger)"
+    return None

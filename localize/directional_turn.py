@@ -18,7 +18,7 @@ from .fitting import (
     log_sinc_db,
     or_censored,
     reject,
-    sidelobe_excess,
+    sidelobe_worst,
 )
 from .groups import RunGroup
 from .lines import BearingLine, PeakFit
@@ -97,7 +97,7 @@ def fit_directional_turn(g: RunGroup, st: PeakOptions) -> PeakFit:
     them is the first or last reading of its run.  A fit rejected by an acceptance test
     (:func:`localize.fitting.accept`, no likelihood-ratio test) still gives the censored
     line when its visible stretch lies strictly inside the turn; one rejected as a
-    sidelobe (:func:`localize.fitting.sidelobe_excess`) does not.
+    sidelobe, or as the weaker of two main lobes (:func:`_two_lobes`), does not.
 
     The anchor is exact up to the floor and the angle has standard error ``se(β_e)``
     (:attr:`localize.BearingLine.sigma_rad`); at distance ``r`` from the vertex
@@ -145,9 +145,48 @@ def fit_directional_turn(g: RunGroup, st: PeakOptions) -> PeakFit:
         return censored(g, beta, build, str(exc), keep)
     except (ValueError, np.linalg.LinAlgError):
         return reject(g, "fit failed", n_readings=n)
-    side = sidelobe_excess(y, np.full(n, float(res.x[0])), G * (bv - res.x[1]), st)
+    side = _two_lobes(fun, jac, window, res, y, bv, G, st, bounds)
     if side is not None:
         return reject(g, side, n_readings=n, n_fit=int(sel.sum()), peak=float(res.x[1]),
                       params=tuple(map(float, res.x)))
     return or_censored(accept(g, st, res, build, n=n, n_fit=int(sel.sum()), lo=lo, hi=hi),
                        g, beta, build, keep)
+
+
+def _two_lobes(fun: Callable[[np.ndarray], np.ndarray],
+               jac: Callable[[np.ndarray], np.ndarray],
+               window: Callable[[np.ndarray], np.ndarray], res: OptimizeResult,
+               y: np.ndarray, bv: np.ndarray, G: float, st: PeakOptions,
+               bounds: tuple[Any, Any]) -> str | None:
+    """Why the fitted lobe ``res`` of a turn is not the emitter's main lobe, or None: the
+    rule of :func:`localize.directional_edge.fit_directional_edge`'s two lobes.
+
+    A reading above the fitted lobe's sidelobe envelope starts a second fit there.  Fewer
+    than 2 readings in its window: no lobe, the fitted lobe stands.  A second lobe whose
+    envelope holds every reading: the fitted lobe is its sidelobe, refused.  Two lobes
+    neither a sidelobe of the other (a reflection's and the emitter's): the stronger
+    level is the emitter's.
+    """
+    if not st.sidelobe_check:
+        return None
+    n = y.size
+
+    def worst(p: np.ndarray) -> tuple[float, int] | None:
+        return sidelobe_worst(y, np.full(n, float(p[0])), G * (bv - p[1]))
+
+    w = worst(res.x)
+    if w is None or w[0] <= st.sidelobe_margin_db:
+        return None
+    why = (f"a reading {w[0]:.1f} dB above the sidelobe envelope of the fitted lobe: "
+           "the fitted lobe is a sidelobe")
+    try:
+        alt, _ = _fit_windowed(fun, jac, np.array([float(y[w[1]]), float(bv[w[1]])]),
+                               window, 2, st, bounds)
+    except _TooFew:
+        return None
+    except (ValueError, np.linalg.LinAlgError):
+        return why
+    alt_w = worst(alt.x)
+    if alt_w is None or alt_w[0] <= st.sidelobe_margin_db or float(alt.x[0]) > float(res.x[0]):
+        return why
+    return None

@@ -19,7 +19,8 @@ __all__ = [
     "DB10", "DB20", "HALFPLANE_K", "PRIOR_DOF", "BoundBuilder", "LineBuilder", "accept",
     "censored", "correlation_inflation", "covariance", "edge_bound", "edge_builder",
     "edge_frame", "fit_least_squares", "log_sinc_db",
-    "or_censored", "pooled_sigma2", "reject", "shadowing_cov", "sidelobe_excess", "spacing",
+    "or_censored", "pooled_sigma2", "reject", "shadowing_cov", "sidelobe_excess", "sidelobe_worst",
+    "spacing",
 ]
 
 #: Pseudo-readings of the nominal noise pooled into each fit's residual variance.
@@ -376,12 +377,30 @@ def sidelobe_excess(y: np.ndarray, level: np.ndarray, x: np.ndarray, st: PeakOpt
     """
     if not st.sidelobe_check:
         return None
-    out = np.abs(x) > 1.0
-    if not out.any():
-        return None
-    env = level[out] - DB20 * np.log(np.pi * np.abs(x[out]))
-    excess = float(np.max(y[out] - env))
-    if excess > st.sidelobe_margin_db:
-        return (f"a reading {excess:.1f} dB above the sidelobe envelope of the fitted lobe: "
+    worst = sidelobe_worst(y, level, x)
+    if worst is not None and worst[0] > st.sidelobe_margin_db:
+        return (f"a reading {worst[0]:.1f} dB above the sidelobe envelope of the fitted lobe: "
                 "the fitted lobe is a sidelobe")
     return None
+
+
+def sidelobe_worst(y: np.ndarray, level: np.ndarray, x: np.ndarray
+                   ) -> tuple[float, int] | None:
+    """The largest excess (dB) of a reading outside the main lobe (``|x| > 1``) over the
+    sinc² sidelobe envelope of :func:`sidelobe_excess` (same arguments), and that
+    reading's index; None when every reading lies in the main lobe.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> x = np.array([0.0, 0.5, 2.0, 3.0])
+    >>> excess, i = sidelobe_worst(np.array([0.0, -1.0, -5.0, -30.0]), np.zeros(4), x)
+    >>> round(excess, 2), i
+    (10.96, 2)
+    """
+    out = np.flatnonzero(np.abs(x) > 1.0)
+    if out.size == 0:
+        return None
+    env = level[out] - DB20 * np.log(np.pi * np.abs(x[out]))
+    k = int(np.argmax(y[out] - env))
+    return float(y[out[k]] - env[k]), int(out[k])
