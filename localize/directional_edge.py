@@ -204,8 +204,9 @@ def _two_lobes(model: _LobeModel, res: OptimizeResult, s_valid: np.ndarray, step
     (:func:`localize.fitting.sidelobe_excess`) may be the true main lobe, the fitted one
     being its sidelobe; or, under multipath, the main lobe of a reflection (the antenna
     sweeping over a wall's image of the emitter), or a fading crest.  The lobe around
-    that reading is fitted too: when it holds fewer than 4 readings it is no lobe, and
-    the fitted lobe stands; when its own envelope holds the fitted lobe, the fitted lobe
+    that reading is fitted too: when it holds fewer than 4 readings it cannot be
+    told from a main lobe cut by the sensitivity, and the fitted lobe is refused as
+    before; when its own envelope holds the fitted lobe, the fitted lobe
     is its sidelobe and is refused; when neither lobe is a sidelobe of the other, they
     are two main lobes, the emitter's and a reflection's, and the emitter's is the one
     of the higher level ``P0`` (a reflection loses power in the wall and travels
@@ -218,7 +219,7 @@ def _two_lobes(model: _LobeModel, res: OptimizeResult, s_valid: np.ndarray, step
            "the fitted lobe is a sidelobe")
     other = _lobe_readings(s_valid, model.rss, worst[1], step)
     if int(other.sum()) < 4:
-        return None
+        return why
     alt, _ = _fit_lobe(model, other, s_valid, bounds, st)
     alt_worst = _worst(model, alt)
     if alt_worst is None or alt_worst[0] <= st.sidelobe_margin_db:
