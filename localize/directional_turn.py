@@ -162,8 +162,9 @@ def _two_lobes(fun: Callable[[np.ndarray], np.ndarray],
     rule of :func:`localize.directional_edge.fit_directional_edge`'s two lobes.
 
     A reading above the fitted lobe's sidelobe envelope starts a second fit there.  Fewer
-    than 2 readings in its window: no lobe, the fitted lobe stands.  A second lobe whose
-    envelope holds every reading: the fitted lobe is its sidelobe, refused.  Two lobes
+    than 2 readings in its window: it cannot be told from a main lobe cut by the
+    sensitivity, and the fitted lobe is refused as before.  A second lobe whose envelope
+    holds every reading: the fitted lobe is its sidelobe, refused.  Two lobes
     neither a sidelobe of the other (a reflection's and the emitter's): the stronger
     level is the emitter's.
     """
@@ -182,9 +183,7 @@ def _two_lobes(fun: Callable[[np.ndarray], np.ndarray],
     try:
         alt, _ = _fit_windowed(fun, jac, np.array([float(y[w[1]]), float(bv[w[1]])]),
                                window, 2, st, bounds)
-    except _TooFew:
-        return None
-    except (ValueError, np.linalg.LinAlgError):
+    except (_TooFew, ValueError, np.linalg.LinAlgError):
         return why
     alt_w = worst(alt.x)
     if alt_w is None or alt_w[0] <= st.sidelobe_margin_db or float(alt.x[0]) > float(res.x[0]):

@@ -74,11 +74,12 @@ def test_edge_without_a_second_lobe_is_unchanged() -> None:
 
 
 def test_turn_a_reflections_lobe_leaves_the_emitters_bearing() -> None:
-    """A full turn at the origin hears the emitter at 30° (6 m) and its image, 6 dB weaker,
-    at 200° (9 m): the bearing is the emitter's."""
+    """A full turn at the origin hears the emitter at 30° (6 m) and its image, 3 dB weaker,
+    at 200° (7 m): the bearing is the emitter's (before the rule the image's lobe got
+    the turn refused as a sidelobe)."""
     emitter = (6.0 * math.cos(math.radians(30.0)), 6.0 * math.sin(math.radians(30.0)))
-    image = (9.0 * math.cos(math.radians(200.0)), 9.0 * math.sin(math.radians(200.0)))
+    image = (7.0 * math.cos(math.radians(200.0)), 7.0 * math.sin(math.radians(200.0)))
     log, runs = turn_log((0.0, 0.0), math.pi, 2.0 * math.pi - 0.01, emitter)
-    (fit,) = fit_peaks(_with_image(log, emitter, image, 6.0), runs)
+    (fit,) = fit_peaks(_with_image(log, emitter, image, 3.0), runs)
     assert fit.line is not None, fit.reason
     assert angle_diff(fit.line.direction, math.radians(30.0)) <= math.radians(1.0)
