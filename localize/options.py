@@ -53,8 +53,12 @@ class PeakOptions:
         (edges; 0 disables the test).
     sidelobe_check, sidelobe_margin_db
         Reject a directional fit when a reading outside its main lobe exceeds the sinc²
-        sidelobe envelope by more than the margin (dB).  Assumes the sinc² pattern of
-        ``docs/model.md``; switch it off for an antenna with strong back lobes.
+        sidelobe envelope by more than the margin (dB) and the lobe around that reading
+        shows the fitted one to be its sidelobe or the weaker of two main lobes
+        (``docs/notes-localize.md``, Two lobes).  The 12 dB margin lets a wall's
+        reflection heard off the main lobe pass (it was 3 dB before issue 16).  Assumes
+        the sinc² pattern of ``docs/model.md``; switch it off for an antenna with strong
+        back lobes.
     level_drop_db
         Largest drop (dB, > 0; ``inf`` switches the check off) of an edge fit's level P0
         below the highest among the log's edge fits of the same antenna kind
@@ -98,7 +102,7 @@ class PeakOptions:
     loss: str = "soft_l1"
     min_lr: float = 6.0
     sidelobe_check: bool = True
-    sidelobe_margin_db: float = 3.0
+    sidelobe_margin_db: float = 12.0
     shadowing_db: float = 0.0
     shadowing_corr_m: float = 5.0
     level_drop_db: float = 10.0
