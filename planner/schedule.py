@@ -27,9 +27,7 @@ each phase to the next (:func:`transits_between`).
 
 from __future__ import annotations
 
-import concurrent.futures as cf
 import math
-import multiprocessing
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
@@ -40,16 +38,16 @@ from scipy.sparse.csgraph import connected_components
 from shapely.geometry import Polygon
 
 from geometry import InputError, Map, Sensing
-from geometry.commandline import ignore_interrupts, stop_workers
 from geometry.errors import describe
 from geometry.maps.model import polygonal
 from geometry.observations import coverage
 from objectives import metrics
 
-from .design import DesignOptions, design, fits_map, separation_for
+from .design import DesignOptions, default_maxiter, design, fits_map, separation_for
 from .partition import voronoi_cells
 from .plan import Plan, dump_schedule_plan
 from .phase_order import Transit, order_phases, transits_between
+from .phase_runner import phase_runner
 from .transit import TransitSpace
 
 __all__ = ["METHODS", "DEFAULT_METHOD", "ScheduleOptions", "Transit", "Schedule",
@@ -263,51 +261,6 @@ def _design_phase(job: _PhaseJob) -> Plan:
 Runner = Callable[[Sequence[_PhaseJob]], list[Plan]]
 
 
-def _connect(address: str) -> Any:
-    """A ``distributed.Client`` on ``address``, or an InputError naming the address."""
-    from distributed import Client  # noqa: PLC0415 - only for cluster runs
-
-    try:
-        return Client(address, timeout=10, set_as_default=False)
-    except (OSError, TimeoutError, ValueError) as exc:
-        raise InputError("connect_scheduler", "address",
-                         "a Dask scheduler answering within 10 s", f"{address!r} ({exc})"
-                         ) from None
-
-
-def _runner(workers: int, scheduler: Any = None) -> Runner:
-    """Runs independent phase designs: in this process, a spawned pool, or on Dask."""
-    def run(jobs: Sequence[_PhaseJob]) -> list[Plan]:
-        if scheduler is not None:
-            from distributed import Client  # noqa: PLC0415 - only for cluster runs
-
-            client = scheduler if isinstance(scheduler, Client) else _connect(scheduler)
-            futures = client.map(_design_phase, list(jobs), pure=False)
-            return list(client.gather(futures))
-        if workers > 1 and len(jobs) == 1:
-            # One cell: its search scores each generation over the workers instead (the
-            # plan does not depend on the workers).
-            jobs = [replace(jobs[0], options=replace(jobs[0].options, workers=workers))]
-        if workers <= 1 or len(jobs) <= 1:
-            return [_design_phase(j) for j in jobs]
-        ctx = multiprocessing.get_context("spawn")
-        pool = cf.ProcessPoolExecutor(min(workers, len(jobs)), mp_context=ctx,
-                                      initializer=ignore_interrupts)
-        # Largest regions first, so that the workers finish together (a design's cost grows
-        # with its region); the plans do not depend on the order.
-        order = sorted(range(len(jobs)), key=lambda i: (-jobs[i].region.area, i))
-        try:
-            done = dict(zip(order, pool.map(_design_phase, [jobs[i] for i in order])))
-            return [done[i] for i in range(len(jobs))]
-        except BaseException:
-            # Ctrl-C or a failed cell: stop the other cells now instead of waiting for them.
-            stop_workers(pool)
-            raise
-        finally:
-            pool.shutdown(wait=True, cancel_futures=True)
-    return run
-
-
 def _job(world: Map, region: shapely.Geometry, shapes: Sequence[str], sensing: Sensing,
          weights: Sequence[float], clearance: float, separation: float,
          options: DesignOptions, reach: shapely.Geometry | None = None) -> _PhaseJob | None:
@@ -479,7 +432,8 @@ def plan_schedule(world: Map, shapes: Sequence[str], sensing: Sensing,
         return _job(world, region, shapes, sensing, weights, clearance, sep,
                     replace(inner, seed=options.seed + k), reach)
 
-    run = _runner(options.workers if schedule.method == "voronoi" else 1, scheduler)
+    run = phase_runner(_design_phase, options.workers if schedule.method == "voronoi" else 1,
+                       scheduler)
     first = make(world.free, 0)
     if first is None:
         from .design import check_fits  # noqa: PLC0415 - only to word the error
@@ -497,10 +451,23 @@ def plan_schedule(world: Map, shapes: Sequence[str], sensing: Sensing,
         best = _voronoi(world, schedule.phases, make, margin, run)
         tried.append({"phases": len(best), "tau": round(schedule_tau(best), 9)})
         return _finish(best, schedule, space, tried)
-    best = run([first])
-    tried.append({"phases": 1, "tau": round(schedule_tau(best), 9)})
-    if schedule.phases is None:
-        best = _auto_count(world, best, schedule, make, margin, run, tried)
+    if schedule.phases is not None:
+        best = run([first])
+        tried.append({"phases": 1, "tau": round(schedule_tau(best), 9)})
+        return _finish(best, schedule, space, tried)
+    # Auto's single placement only sets the first count (target / τ₁), and a third of the
+    # budget does that (a lower τ₁ asks for more cells, never too few); it is designed at
+    # the full budget when one placement may be the answer.
+    full = options.maxiter if options.maxiter is not None else default_maxiter(sensing)
+    pilot = replace(first, options=replace(first.options, maxiter=max(1, full // 3)))
+    best = run([pilot])
+    tried.append({"phases": 1, "tau": round(schedule_tau(best), 9),
+                  "maxiter": pilot.options.maxiter})
+    if schedule_tau(best) >= schedule.target_tau or schedule.max_phases == 1:
+        single = run([first])
+        tried.append({"phases": 1, "tau": round(schedule_tau(single), 9)})
+        best = single if schedule_tau(single) >= schedule_tau(best) else best
+    best = _auto_count(world, best, schedule, make, margin, run, tried)
     return _finish(best, schedule, space, tried)
 
 
