@@ -16,11 +16,11 @@ phase 0 for ``laps`` laps, transits, patrols phase 1, and so on; the schedule's 
   triangulate (the covered region shrunk by ``margin``), so that its objective counts what
   the earlier phases left, plus a band of ``margin`` around it; one phase after another.
 
-``phases=None`` (auto) takes the fewest phases that reach ``target_tau``, at most
+``phases=None`` (auto) looks for a count of phases that reaches ``target_tau``, at most
 ``max_phases`` (voronoi: it tries growing counts, each predicted from the coverage seen so
 far by :func:`_next_count` and reached by splitting the worst-covered cells,
-:func:`_auto_count`; residual: it adds phases until the target is reached); when none does, the best schedule found is returned with
-``reached=False`` and a note (``plan-routes`` prints it as a warning).  The phases are
+:func:`_auto_count`; residual: it adds phases until the target is reached); when none
+does, the best schedule found is returned with ``reached=False`` and a note (``plan-routes`` prints it as a warning).  The phases are
 then ordered for short transits (:func:`order_phases`) and each robot gets a transit from
 each phase to the next (:func:`transits_between`).
 """
