@@ -40,7 +40,7 @@ from .tune.command import FLAGS as TUNE_FLAGS
 from .tune.command import add_tune
 from .paper import (CONFIG_NAMES, FIGURE_NAMES, REPORT_NAME, RESULTS_NAME, Budgets, PaperStudy,
                     StageProgress, run_paper_study)
-from .runner import TaskProgress, connect_scheduler
+from .runner import TaskProgress, scheduler_client
 from .sim import Emitter, SimOptions, antenna_ids, simulate_log, write_log
 from .sim.bags import BAG_FORMATS, rss_topic_flags, write_bag
 from .sim.raytrace import RayTraceOptions, RayTracer
@@ -351,15 +351,13 @@ def _run_paper(a: argparse.Namespace) -> int:
     study, workers = _paper_args(a)
     out = _checked_out(a.out)
     # Connect before touching --out, so a dead scheduler leaves nothing behind.
-    client = connect_scheduler(a.scheduler) if a.scheduler is not None else None
-    bars = None if a.quiet else _PaperBars()
-    try:
-        run = run_paper_study(study, out, workers=workers, scheduler=client, progress=bars)
-    finally:
-        if bars is not None:
-            bars.close()
-        if client is not None:
-            client.close()
+    with scheduler_client(a.scheduler) as client:
+        bars = None if a.quiet else _PaperBars()
+        try:
+            run = run_paper_study(study, out, workers=workers, scheduler=client, progress=bars)
+        finally:
+            if bars is not None:
+                bars.close()
     if not a.quiet:
         print(f"{run.rows} result rows ({run.tasks_run} tasks run, {run.tasks_resumed} "
               f"resumed) in {run.seconds:.0f} s; wrote {RESULTS_NAME}, {REPORT_NAME}, "
@@ -440,17 +438,13 @@ class _SweepBar:
 def _run_sweep(a: argparse.Namespace) -> int:
     spec, workers, out = _sweep_spec(a)
     # Connect before touching --out, so a dead scheduler leaves nothing behind.
-    client = connect_scheduler(a.scheduler) if a.scheduler is not None else None
-    try:
+    with scheduler_client(a.scheduler) as client:
         store = open_store(spec, out)
         bar = _SweepBar(len(spec.keys()), stored_rows(spec, store), a.quiet)
         try:
             rows = run_sweep(spec, store, workers=workers, scheduler=client, callback=bar)
         finally:
             bar.close()
-    finally:
-        if client is not None:
-            client.close()
     write_sweep_csv(rows, out / CSV_NAME)
     written = write_report(spec, rows, out, csv_name=CSV_NAME)
     if not a.quiet:

@@ -21,7 +21,7 @@ from geometry.planfile import load_plan
 from planner.design import check_fits
 
 from ..flags import add_pool_flags, parse_workers
-from ..runner import TaskProgress, connect_scheduler
+from ..runner import TaskProgress, scheduler_client
 from ..sim import SimOptions
 from .figure import draw_loops
 from .report import summarize, write_report, write_results_csv
@@ -145,8 +145,7 @@ class _Bar:
 def _run(a: argparse.Namespace) -> int:
     study, workers, loops, out = _study(a)
     # Connect before touching --out, so a dead scheduler leaves nothing behind.
-    client = connect_scheduler(a.scheduler) if a.scheduler is not None else None
-    try:
+    with scheduler_client(a.scheduler) as client:
         store = open_store(study, out)
         bar = _Bar(study.trials, len(stored_trials(study, store)), a.quiet)
         try:
@@ -154,9 +153,6 @@ def _run(a: argparse.Namespace) -> int:
                                            callback=bar)
         finally:
             bar.close()
-    finally:
-        if client is not None:
-            client.close()
     write_results_csv(trials, out / RESULTS_NAME)
     write_report(study, trials, out)
     draw_loops(study, trials, out / FIGURE_NAME, loops=loops)

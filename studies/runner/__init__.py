@@ -7,10 +7,12 @@ Each result is stored the moment it is done, so a killed study resumes.
   cluster.
 """
 
-from .execute import SCHEDULER_TIMEOUT_S, TaskProgress, connect_scheduler, run_tasks
+from .execute import (SCHEDULER_TIMEOUT_S, TaskProgress, connect_scheduler, run_tasks,
+                      scheduler_client)
 from .store import ResultStore, code_digest, map_fingerprint, task_key
 
 __all__ = [
     "SCHEDULER_TIMEOUT_S", "ResultStore", "TaskProgress", "code_digest", "connect_scheduler",
+    "scheduler_client",
     "map_fingerprint", "run_tasks", "task_key",
 ]

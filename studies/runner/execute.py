@@ -26,7 +26,8 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import multiprocessing
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from contextlib import contextmanager
 from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
@@ -39,7 +40,8 @@ from .store import ResultStore, task_key
 if TYPE_CHECKING:  # distributed loads late, for cluster runs only
     from distributed import Client
 
-__all__ = ["TaskProgress", "run_tasks", "connect_scheduler", "SCHEDULER_TIMEOUT_S"]
+__all__ = ["TaskProgress", "run_tasks", "connect_scheduler", "scheduler_client",
+           "SCHEDULER_TIMEOUT_S"]
 
 #: How long to wait for a Dask scheduler before giving up with a clear message.
 SCHEDULER_TIMEOUT_S = 10.0
@@ -86,6 +88,20 @@ def connect_scheduler(address: str, *, timeout: float = SCHEDULER_TIMEOUT_S) -> 
         raise InputError("connect_scheduler", "address",
                          f"a Dask scheduler answering at {address} within {timeout:g} s",
                          describe(reason, 120)) from None
+
+
+@contextmanager
+def scheduler_client(address: str | None) -> Iterator[Client | None]:
+    """A ``distributed.Client`` on ``address`` for the ``with`` block, closed after it;
+    None when ``address`` is None.  Connects on entry (:func:`connect_scheduler`), so a
+    command that enters it before touching its output leaves nothing behind for a dead
+    scheduler."""
+    client = connect_scheduler(address) if address is not None else None
+    try:
+        yield client
+    finally:
+        if client is not None:
+            client.close()
 
 
 def _check_workers(workers: int) -> int:

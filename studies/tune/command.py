@@ -19,7 +19,7 @@ from geometry.commandline import parse_int
 from geometry.errors import InputError, describe
 
 from ..flags import add_problem_flags, add_scheduler_flag, parse_budgets, weight_study
-from ..runner import connect_scheduler
+from ..runner import scheduler_client
 from ..sweep import SweepSpec
 from .report import write_report
 from .run import TuneProgress, run_tune, study_rows
@@ -152,8 +152,7 @@ def _open(spec: TuneSpec, a: argparse.Namespace, out: Path) -> tuple[Any, str]:
 def _run(a: argparse.Namespace) -> int:
     spec, budget, n_jobs, out = _args(a)
     # Connect before touching --out, so a dead scheduler leaves nothing behind.
-    client = connect_scheduler(a.scheduler) if a.scheduler is not None else None
-    try:
+    with scheduler_client(a.scheduler) as client:
         study, url = _open(spec, a, out)
         bar = _Bar(budget, study_rows(study), a.quiet)
         try:
@@ -161,9 +160,6 @@ def _run(a: argparse.Namespace) -> int:
                            callback=bar)
         finally:
             bar.close()
-    finally:
-        if client is not None:
-            client.close()
     out.mkdir(parents=True, exist_ok=True)
     written = write_report(spec, study, run.rows, out, command=_command(a, spec, budget),
                            storage=url, map_arg=a.map)
