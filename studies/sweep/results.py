@@ -20,8 +20,8 @@ from geometry.atomic import atomic_write_text
 
 from .spec import CSV_COLUMNS, SweepRow, Weights
 
-__all__ = ["CRITERION", "WeightSummary", "best_row", "format_row", "row_rank", "summarize",
-           "summary_rank", "summary_score", "sweep_csv_text", "write_sweep_csv"]
+__all__ = ["CRITERION", "WeightSummary", "best_row", "csv_float", "format_row", "row_rank",
+           "summarize", "summary_rank", "summary_score", "sweep_csv_text", "write_sweep_csv"]
 
 
 # --------------------------------------------------------------------------- ranking
@@ -153,7 +153,13 @@ def summary_score(s: WeightSummary, trials: int) -> float:
 # --------------------------------------------------------------------------- sweep.csv
 
 
-def _fmt(v: float | None) -> str:
+def csv_float(v: float | None) -> str:
+    """A float as the study CSVs write it (``%.10g``, no ``-0``); empty for None or
+    non-finite.
+
+    >>> csv_float(0.1 + 0.2), csv_float(-0.0), csv_float(None)
+    ('0.3', '0', '')
+    """
     if v is None or not math.isfinite(v):
         return ""
     text = f"{v:.10g}"
@@ -170,8 +176,8 @@ def sweep_csv_text(rows: Iterable[SweepRow]) -> str:
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(CSV_COLUMNS)
     for r in sorted(rows, key=lambda r: (r.weights, r.seed)):
-        writer.writerow([*(_fmt(w) for w in r.weights), r.seed,
-                         *(_fmt(v) for v in (r.f, r.alpha, r.beta, r.gamma, r.delta, r.tau,
+        writer.writerow([*(csv_float(w) for w in r.weights), r.seed,
+                         *(csv_float(v) for v in (r.f, r.alpha, r.beta, r.gamma, r.delta, r.tau,
                                              r.success_rate, r.mean_error_m)),
                          f"{r.plan_seconds:.3f}"])
     return buf.getvalue()

@@ -30,6 +30,7 @@ from geometry.atomic import atomic_write_text
 
 from ..sweep import CRITERION, SweepRow, row_rank
 from ..sweep.report import write_best
+from ..sweep.results import csv_float
 from .figure import draw_history, draw_importances, draw_slices
 from .spec import (BEST_DIR, CSV_COLUMNS, CSV_NAME, FIGURE_NAMES, PARAMS, REPORT_NAME, TuneRow,
                    TuneSpec)
@@ -44,13 +45,6 @@ TOP_ROWS = 10
 MIN_IMPORTANCE_TRIALS = 4
 
 
-def _fmt(v: float | None) -> str:
-    if v is None or not math.isfinite(v):
-        return ""
-    text = f"{v:.10g}"
-    return "0" if text == "-0" else text
-
-
 def trials_csv_text(rows: Sequence[TuneRow]) -> str:
     """trials.csv: one line per trial, by number; empty fields where a trial has none."""
     buf = io.StringIO()
@@ -58,9 +52,9 @@ def trials_csv_text(rows: Sequence[TuneRow]) -> str:
     writer.writerow(CSV_COLUMNS)
     for r in sorted(rows, key=lambda r: r.number):
         w = r.weights or (None,) * 4
-        writer.writerow([r.number, r.state, *(_fmt(v) for v in w),
-                         *(_fmt(v) for v in (r.value, r.success_rate, r.mean_error_m, r.tau)),
-                         "" if r.infeasible is None else r.infeasible, _fmt(r.f),
+        writer.writerow([r.number, r.state, *(csv_float(v) for v in w),
+                         *(csv_float(v) for v in (r.value, r.success_rate, r.mean_error_m, r.tau)),
+                         "" if r.infeasible is None else r.infeasible, csv_float(r.f),
                          "" if r.plan_seconds is None else f"{r.plan_seconds:.3f}", r.note])
     return buf.getvalue()
 
@@ -88,7 +82,7 @@ def importances(study: Study) -> dict[str, float] | None:
 
 
 def _w(weights: Sequence[float] | None) -> str:
-    return "–" if weights is None else ", ".join(_fmt(v) for v in weights)
+    return "–" if weights is None else ", ".join(csv_float(v) for v in weights)
 
 
 def _err(v: float | None) -> str:
@@ -168,7 +162,7 @@ def _best_task(spec: TuneSpec, study: Study, number: int) -> SweepRow:
 def _reproduce_lines(spec: TuneSpec, best: TuneRow, task: SweepRow, command: str,
                      map_arg: str | None) -> list[str]:
     p = spec.problem
-    grid = ",".join(f"{n}={_fmt(v)}" for n, v in zip(PARAMS, best.weights or ()))
+    grid = ",".join(f"{n}={csv_float(v)}" for n, v in zip(PARAMS, best.weights or ()))
     sweep = (f"run-study sweep{'' if map_arg is None else f' --map {map_arg}'} --shapes "
              f"{','.join(p.shapes)} --antenna {p.sensing.antenna} --grid \"{grid}\" --seeds "
              f"{len(p.seeds)} --trials {p.trials} --maxiter {p.maxiter} --popsize "
