@@ -8,7 +8,8 @@ map, with the :class:`HalfPlane` of rising profiles, :func:`robust_evidence`) â†
 :class:`Estimate`; beside the lines, :func:`localize.posterior.posterior` (with the
 reading model of :class:`ModelOptions`; the module keeps its name) gives the 95 % credible region of every log, fix or not, and
 :func:`localize.agreement.agree` makes a fix and the region agree.  :func:`localize` runs the
-whole chain, for one log or several fused; ``localize-emitter`` (:mod:`localize.cli`) is the
+whole chain, for one log or several fused, and :func:`localize_batch` for many logs on
+worker processes; ``localize-emitter`` (:mod:`localize.cli`) is the
 command; :func:`draw_located` draws one result.  :func:`read_bag` reads a ROS 2 bag into the
 same :class:`RssLog` (:class:`BagOptions`: which topics hold what), and :func:`follow`
 re-estimates as a log grows (live mode).
@@ -22,6 +23,7 @@ from __future__ import annotations
 from typing import Any
 
 from .bags import BagLog, BagOptions, read_bag
+from .batch import localize_batch
 from .estimate import Estimate
 from .follow import Update, follow
 from .lines import BearingLine, HalfPlane, PeakFit
@@ -42,7 +44,7 @@ __all__ = [
     "BagLog", "BagOptions", "BearingLine", "Estimate", "HalfPlane", "Located", "ModelOptions", "PeakFit",
     "PeakOptions", "Posterior", "RobustSolver", "Run", "RssLog", "Update",
     "cep50", "choose_sides", "draw_located", "ellipse95", "fit_peaks", "follow", "line_rows",
-    "localize", "paper_estimate", "paper_lines", "paper_solve", "read_bag", "read_log",
+    "localize", "localize_batch", "paper_estimate", "paper_lines", "paper_solve", "read_bag", "read_log",
     "robust_evidence", "robust_lines", "segment_log",
 ]
 

@@ -8,7 +8,7 @@
                      [--pose-topic PATTERN] [--rss-topic PATTERN:ANTENNA:OFFSET_RAD ...]
                      [--rss-field PATH] [--robot NAME] [--pose-frame F] [--base-frame F]
                      [--sensitivity DBM] [--typestore humble|jazzy]
-                     [--follow [--every S] [--idle S]]
+                     [--follow [--every S] [--idle S]] [--workers N]
 
 A LOG is the contract CSV, or a ROS 2 bag (a rosbag2 folder, SQLite3 or MCAP storage, or
 a single ``.mcap`` / ``.db3`` file) read by :func:`localize.bags.read_bag` with the topic
@@ -28,10 +28,12 @@ separate files): one result for the lot, whose ``log`` is the list of the paths 
 (:func:`localize.localize` with a sequence of logs; robots of different files are
 distinct even when their ids repeat).  The robust estimator also computes the 95 %
 credible region and the posterior point of every result; ``--no-region`` skips that
-(faster; ``region``, ``region_area_m2`` and ``posterior`` are then null).
+(faster; ``region``, ``region_area_m2`` and ``posterior`` are then null).  ``--workers N``
+localizes the logs on N processes (:func:`localize.batch.localize_batch`); the output,
+still in input order, does not depend on N.
 ``--plot FILE`` (one log, or ``--fuse``) also writes a PNG of the map, the routes, the
 lines, the estimate, its 95 % ellipse, the region and the posterior point.  One
-:class:`~localize.RobustSolver` serves all logs.
+:class:`~localize.RobustSolver` serves all logs of a process.
 
 The map is ``--map`` when given, else the plan's map, else none (then success only needs
 two lines).
@@ -53,11 +55,12 @@ from pathlib import Path
 from typing import Any, cast
 
 from geometry import InputError, load_map
-from geometry.commandline import cli_errors, make_parser, parse_number
+from geometry.commandline import cli_errors, make_parser, parse_int, parse_number
 from geometry.errors import describe
 from geometry.planfile import load_plan
 
 from .bags import TYPESTORES, BagOptions, is_bag, read_bag
+from .batch import localize_batch
 from .follow import Update, follow, replay, watch_csv
 from .logs import RssLog, read_log
 from .pipeline import ESTIMATORS, Located, localize
@@ -80,6 +83,7 @@ FLAGS = {
     "BagOptions.sensitivity_dbm": "--sensitivity",
     "BagOptions.typestore": "--typestore",
     "follow.every_s": "--every",
+    "localize_batch.workers": "--workers",
 }
 
 
@@ -113,6 +117,9 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
                    help="JSON Lines, one object per result")
     p.add_argument("--plot", default=None, metavar="FILE",
                    help="write a PNG of the result (only with exactly one log, or --fuse)")
+    p.add_argument("--workers", default="1",
+                   help="processes localizing the logs (default 1); the output does not "
+                        "depend on it")
     _add_bag_flags(p)
     a = p.parse_args(argv)
     _check_bag_flags(a)
@@ -120,6 +127,7 @@ def parse_args(argv: Sequence[str] | None = None) -> argparse.Namespace:
     a.shadowing_corr = parse_number("--shadowing-corr", a.shadowing_corr, low=0.0, strict=True)
     a.level_drop_db = parse_number("--level-drop-db", a.level_drop_db, low=0.0, strict=True,
                                    allow_inf=True)
+    a.workers = parse_int("--workers", a.workers, minimum=1)
     if a.estimator not in ESTIMATORS:
         raise InputError("--estimator", "", "paper or robust", describe(a.estimator))
     if a.follow and (len(a.logs) != 1 or a.fuse or a.plot is not None):
@@ -265,26 +273,24 @@ def _main(argv: Sequence[str] | None = None) -> int:
     a = parse_args(argv)
     plan = load_plan(a.plan) if a.plan is not None else None
     world = load_map(a.map) if a.map is not None else (plan.world if plan is not None else None)
-    solver = RobustSolver() if a.estimator == "robust" else None
-
-    def run(data: RssLog | list[RssLog]) -> Located:
-        return localize(data, world=world, plan=plan, estimator=a.estimator, solver=solver,
-                        shadowing_db=a.shadowing_db, shadowing_corr_m=a.shadowing_corr,
-                        level_drop_db=a.level_drop_db, region=not a.no_region)
+    options: dict[str, Any] = dict(
+        world=world, plan=plan, estimator=a.estimator, shadowing_db=a.shadowing_db,
+        shadowing_corr_m=a.shadowing_corr, level_drop_db=a.level_drop_db,
+        region=not a.no_region)
 
     if a.follow:
-        return _follow(a, run)
+        solver = RobustSolver() if a.estimator == "robust" else None
+        return _follow(a, lambda data: localize(data, solver=solver, **options))
     # Validate every log before any output: a bad one means nothing written.
     logs = [_read_readings(path, a.bag) for path in a.logs]
     # One job per result: each log alone, or (--fuse) all logs as one emitter.
-    jobs: list[tuple[str | list[str], RssLog | list[RssLog]]] = (
-        [(list(a.logs), logs)] if a.fuse else list(zip(a.logs, logs)))
+    names: list[str | list[str]] = [list(a.logs)] if a.fuse else list(a.logs)
+    items: list[RssLog | list[RssLog]] = [logs] if a.fuse else list(logs)
     out = sys.stdout
     last: Located | None = None
-    for names, data in jobs:
-        last = run(data)
-        label = names if isinstance(names, str) else " + ".join(names)
-        out.write((_json_line(names, last, a.estimator) if a.json
+    for name, last in zip(names, localize_batch(items, workers=a.workers, **options)):
+        label = name if isinstance(name, str) else " + ".join(name)
+        out.write((_json_line(name, last, a.estimator) if a.json
                    else summary_line(label, last, a.estimator)) + "\n")
     out.flush()
     if a.plot is not None and last is not None:

@@ -17,7 +17,7 @@ from geometry import Patrol, Sensing, coverage, map_from_polygons
 from geometry.commandline import cli_errors
 from geometry.errors import InputError
 from geometry.planfile import PlanFile, load_plan
-from localize import Located, RobustSolver, localize, read_log
+from localize import Located, RobustSolver, localize, localize_batch, read_log
 from localize.cli import FLAGS, PROG, main
 from objectives import metrics
 from planner.plan import Plan, write_plan
@@ -220,6 +220,36 @@ def test_cli_json_lines_in_order(setup, far_log, capsys):
     assert objs[0]["x"] == pytest.approx(objs[3]["x"], abs=1e-12)
 
 
+@pytest.mark.slow
+def test_cli_workers_give_the_one_process_output(setup, far_log, capsys):
+    # Two spawned workers, each with its own solver: the same lines, in input order.
+    o, d = setup["omni"][2], setup["directional"][2]
+    logs = [str(d), str(far_log), str(o), str(d), str(o)]
+    one = _run(capsys, [*logs, "--json", "--workers", "1"])
+    two = _run(capsys, [*logs, "--json", "--workers", "2"])
+    assert one[0] == two[0] == 0 and one[2] == two[2] == ""
+    assert [json.loads(line)["log"] for line in two[1].splitlines()] == logs
+    assert two[1] == one[1]
+
+
+@pytest.mark.parametrize("workers", [0, -1, 1.5, True, "2"])
+def test_localize_batch_rejects_bad_workers(setup, workers):
+    log = read_log(setup["omni"][2])
+    with pytest.raises(InputError, match="localize_batch: workers: expected an integer >= 1"):
+        list(localize_batch([log, log], workers=workers))
+
+
+def test_localize_batch_in_process_equals_localize(setup):
+    pf, _, log_path, _ = setup["omni"]
+    log = read_log(log_path)
+    got = list(localize_batch([log, [log, log]], plan=pf, region=False))
+    want = [localize(log, plan=pf, region=False), localize([log, log], plan=pf, region=False)]
+    for g, w in zip(got, want, strict=True):
+        assert g.estimate.success == w.estimate.success
+        assert abs(g.estimate.x - w.estimate.x) <= 1e-12
+        assert abs(g.estimate.y - w.estimate.y) <= 1e-12
+
+
 def test_cli_no_lines_is_not_an_error(far_log, setup, capsys):
     status, out, err = _run(capsys, [str(far_log), "--plan", str(setup["omni"][1]), "--json"])
     assert status == 0 and err == ""
@@ -359,6 +389,8 @@ def test_cli_header_only_log_is_bad_input(setup, capsys, tmp_path):
     (["{log}", "--level-drop-db", "0"], "--level-drop-db"),
     (["{log}", "--level-drop-db", "-inf"], "--level-drop-db"),
     (["{log}", "--level-drop-db", "nan"], "--level-drop-db"),
+    (["{log}", "--workers", "0"], "--workers"),
+    (["{log}", "--workers", "two"], "--workers"),
 ])
 def test_cli_bad_arguments_exit_2(setup, capsys, tmp_path, argv, names):
     log = str(setup["omni"][2])
