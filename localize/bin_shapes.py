@@ -19,7 +19,7 @@ import numpy as np
 
 from .lobe_table import lookup, sigma_row, stepped_pattern, theta_index
 
-__all__ = ["BinColumns", "shape_var"]
+__all__ = ["EXTENT_REACH", "BinColumns", "Members", "reach2", "shape_var"]
 
 _DB20 = 20.0 / math.log(10.0)
 
@@ -49,6 +49,48 @@ class BinColumns:
     min_d2: float  # the squared distance below which distances are clamped, m²
     gain_dbi: float
     floor_db: float
+    # Near a bin (within :data:`EXTENT_REACH` of its half length, :func:`reach2`) its
+    # mean reading is the mean of the model at each of its readings (:class:`Members`);
+    # None for censored bins and when no bin has an extent.
+    members: Members | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class Members:
+    """The readings of a set of received bins, for the model's mean over each bin:
+    each bin's first reading and count in the flat arrays, its squared reach and heading
+    jitter, and every reading's position and boresight cosine and sine."""
+
+    start: np.ndarray  # (K,) index of each bin's first reading in the flat arrays
+    count: np.ndarray  # (K,) readings of each bin (int)
+    reach2: np.ndarray  # (K,) squared distance within which the mean is taken, m²
+    yaw_sigma: np.ndarray  # (K,) heading jitter of the bin's robot, rad
+    x: np.ndarray  # (R,) every reading's logged position and boresight
+    y: np.ndarray
+    cb: np.ndarray
+    sb: np.ndarray
+
+
+#: Within this many half lengths of a bin's centre its mean reading is the mean of the
+#: model over its readings; beyond, the model at the mean pose is within about
+#: ``4.34/(3·EXTENT_REACH²)`` dB (0.015 dB) of it for distance loss alone.
+EXTENT_REACH = 10.0
+
+
+def reach2(sxx: np.ndarray, syy: np.ndarray, sxy: np.ndarray) -> np.ndarray:
+    """Squared reach of each bin: ``(EXTENT_REACH·a)²`` with ``a = √(3λ)`` the half
+    length of a straight bin whose readings are spread evenly along it (λ the major
+    variance of their scatter; a uniform law on ``[−a, a]`` has variance ``a²/3``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> [round(float(v), 4) for v in reach2(np.array([0.0075, 0.0]), np.array([0.0, 0.0]),
+    ...                                     np.array([0.0, 0.0]))]
+    [2.25, 0.0]
+    """
+    lam = np.maximum(0.5 * (sxx + syy) + np.hypot(0.5 * (sxx - syy), sxy), 0.0)
+    return 3.0 * lam * EXTENT_REACH ** 2
 
 
 def shape_var(b: BinColumns, px: np.ndarray, py: np.ndarray
@@ -74,6 +116,7 @@ def shape_var(b: BinColumns, px: np.ndarray, py: np.ndarray
     dy = py - b.y
     d2 = dx * dx
     d2 += dy * dy
+    near = None if b.members is None else np.nonzero(d2 < b.members.reach2)
     np.maximum(d2, b.min_d2, out=d2)
     shape = np.log(d2)
     shape *= -0.5 * _DB20
@@ -94,7 +137,54 @@ def shape_var(b: BinColumns, px: np.ndarray, py: np.ndarray
                 var = var.copy()
                 varies = True
             var += spread if b.every_directional else np.where(b.directional, spread, 0.0)
+    if near is not None and near[0].size:
+        shape[near], extra = _members_mean(b, px, py, near)
+        if np.any(extra > 0.0):
+            if not varies:
+                var = var.copy()
+                varies = True
+            var[near] += extra
     return shape, var, varies
+
+
+#: The nearest a reading is taken to come to the emitter in the free-space bound of the
+#: near field (:func:`_members_mean`), metres.
+NEAR_FLOOR_M = 1e-3
+
+
+def _members_mean(b: BinColumns, px: np.ndarray, py: np.ndarray,
+                  near: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """The mean reading without its level of the pairs ``near`` (points, bins), and the
+    variance the near field adds to it.
+
+    The mean in dB of the model at each of the bin's readings (the lobe at each
+    reading's boresight, spread by the heading jitter alone: the turn and the swing
+    are in the readings' own poses).  Within ``min_distance_m`` of the point the model
+    does not know the distance loss: an emitter level with the receivers gains the
+    free-space ``−20·log10 d`` (``d`` down to :data:`NEAR_FLOOR_M`), one at an antenna's
+    height no more than the clamp.  The mean is taken halfway between the two, with
+    the variance of a uniform law between them, ``Δ²/12``."""
+    m = b.members
+    i, k = near
+    n = m.count[k]
+    pair = np.repeat(np.arange(i.size), n)
+    first = np.cumsum(n) - n
+    at = m.start[k][pair] + (np.arange(pair.size) - first[pair])
+    ex = px[i[pair], 0] - m.x[at]
+    ey = py[i[pair], 0] - m.y[at]
+    d2 = ex * ex + ey * ey
+    free = np.log(np.maximum(d2, NEAR_FLOOR_M ** 2))
+    clamped = np.log(np.maximum(d2, b.min_d2))
+    val = (free + clamped) * (-0.25 * _DB20)
+    if b.directional is not None:
+        cb, sb = m.cb[at], m.sb[at]
+        theta = np.arctan2(ey * cb - ex * sb, ex * cb + ey * sb)
+        mean_t, _ = stepped_pattern(b.gain_dbi, b.floor_db)
+        j0, wt = theta_index(theta)
+        gain = lookup(mean_t, sigma_row(m.yaw_sigma[k][pair]), j0, wt)
+        val += gain if b.every_directional else np.where(b.directional[k][pair], gain, 0.0)
+    gap = np.bincount(pair, weights=(clamped - free) * (0.5 * _DB20), minlength=i.size) / n
+    return np.bincount(pair, weights=val, minlength=i.size) / n, gap * gap / 12.0
 
 
 def _lobe(b: BinColumns, dx: np.ndarray, dy: np.ndarray, d2: np.ndarray
@@ -112,6 +202,8 @@ def _lobe(b: BinColumns, dx: np.ndarray, dy: np.ndarray, d2: np.ndarray
     theta = np.arctan2(dy * b.cb - dx * b.sb, dx * b.cb + dy * b.sb)
     swing = dy * dy * b.sxx - 2.0 * dx * dy * b.sxy + dx * dx * b.syy
     swing /= d2 * d2
+    # A straight bin's scatter is singular; rounding can leave its form a hair below 0.
+    np.maximum(swing, 0.0, out=swing)
     swing += b.spread0
     np.sqrt(swing, out=swing)
     mean_t, var_t = stepped_pattern(b.gain_dbi, b.floor_db)

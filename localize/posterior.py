@@ -50,6 +50,8 @@ _CLIMB_ROUNDS = 16
 _CLIMB_GAIN = 1e-3  # nats: smaller gains are a plateau, not a slope
 _CLIMB_STOP_M = 5e-3
 _ANCHOR_CELL_M = 0.02
+_N_STRONGEST = 2  # climbs from the strongest bins of each level
+_NEAR_STEP_M = 0.1  # their first step: the near field's scale, not the grid's
 _MAX_CELLS = 40_000  # a bound on memory and time, far above what a log needs
 
 
@@ -236,6 +238,18 @@ def _starts(centers: np.ndarray, sizes: np.ndarray, logp: np.ndarray) -> np.ndar
     return np.array(picked).reshape(-1, 2)
 
 
+def _strongest(readings: Readings, support: BaseGeometry) -> np.ndarray:
+    """The poses of the :data:`_N_STRONGEST` strongest received bins of each level
+    that lie in the support."""
+    out = []
+    for k in range(readings.n_levels):
+        idx = np.flatnonzero(readings.present & (readings.level == k))
+        top = idx[np.argsort(-readings.value[idx], kind="stable")[:_N_STRONGEST]]
+        out.append(readings.xy[top])
+    pts = np.concatenate(out) if out else np.zeros((0, 2))
+    return pts[shapely.contains_xy(support, pts[:, 0], pts[:, 1])]
+
+
 def _anchor_cells(centers: np.ndarray, sizes: np.ndarray, anchors: np.ndarray) -> np.ndarray:
     """Cells holding an anchor (a local maximum) that are still coarser than
     :data:`_ANCHOR_CELL_M`: a sharp mode must not hide between coarse cell centres."""
@@ -250,8 +264,13 @@ def _refine(readings: Readings, support: BaseGeometry, seeds: np.ndarray, *, cre
     grid, h, inside = _start_cells(support, n_cells)
     centers, sizes = grid[inside], np.full(int(inside.sum()), h)
     logp = log_likelihood(readings, centers)
-    climbed = _climb(readings, _starts(centers, sizes, logp), h / 2.0,
-                     support) if readings.heard else np.zeros((0, 2))
+    climbed = np.zeros((0, 2))
+    if readings.heard:
+        # Beside the densest first-grid cells, the strongest bins' poses: an emitter
+        # passed within centimetres makes a mode far narrower than any first cell.
+        climbed = np.concatenate([
+            _climb(readings, _starts(centers, sizes, logp), h / 2.0, support),
+            _climb(readings, _strongest(readings, support), _NEAR_STEP_M, support)])
     # Seeds (where the lines meet) mark modes too sharp for the first grid to see.
     anchors = np.concatenate([climbed, seeds]) if readings.heard else climbed
     # A first-grid cell whose centre is off the support but which holds an anchor.
@@ -380,6 +399,18 @@ def _rho(xy: np.ndarray, blk: slice, corr_m: float) -> np.ndarray:
     return np.exp(-d / corr_m)
 
 
+def _peak(readings: Readings, centers: np.ndarray, sizes: np.ndarray, logp: np.ndarray,
+          best: int, support: BaseGeometry) -> np.ndarray:
+    """The densest cell's centre climbed to the maximum within the cell's reach: a point
+    of the posterior, not of the grid (the residual check must look at a maximum: a
+    sharp mode's residuals a few millimetres off it read as shadowing)."""
+    top = centers[best]
+    peak = _climb(readings, top[None, :], float(sizes[best]) / 2.0, support)
+    if peak.size and log_likelihood(readings, peak)[0] >= logp[best]:
+        return peak[0]
+    return top
+
+
 def _region(centers: np.ndarray, sizes: np.ndarray, idx: np.ndarray, support: BaseGeometry
             ) -> BaseGeometry:
     half = sizes[idx] / 2.0
@@ -445,7 +476,8 @@ def posterior(logs: RssLog | Sequence[RssLog], world: Map | BaseGeometry | None 
     kw = dict(credible=credible, n_cells=n_cells, min_cells=min_cells, max_rounds=max_rounds)
     centers, sizes, logp = _refine(readings, support, seeds, **kw)
     best = int(np.argmax(logp))
-    better = _noise_check(readings, *centers[best]) if readings.heard else None
+    better = _noise_check(readings, *_peak(readings, centers, sizes, logp, best, support)
+                          ) if readings.heard else None
     if better is not None:
         readings = with_shadowing(readings, better.shadowing_db)
         # The first pass's maximum stays an anchor: the second pass must not lose a
@@ -457,13 +489,7 @@ def posterior(logs: RssLog | Sequence[RssLog], world: Map | BaseGeometry | None 
     idx = _credible(logp, mass, credible)
     # Heard nothing: every place explains the silence, the region is the whole support.
     region = _region(centers, sizes, idx, support) if readings.heard else support
-    top = centers[best]
-    if readings.heard:
-        # The densest cell's centre, climbed to the maximum within the cell's reach: a
-        # point of the posterior, not of the grid.
-        peak = _climb(readings, top[None, :], float(sizes[best]) / 2.0, support)
-        if peak.size and log_likelihood(readings, peak)[0] >= logp[best]:
-            top = peak[0]
+    top = _peak(readings, centers, sizes, logp, best, support) if readings.heard else centers[best]
     x, y = (float(v) for v in top)
     dist = np.hypot(centers[:, 0] - x, centers[:, 1] - y)
     order = np.argsort(dist, kind="stable")

@@ -47,7 +47,7 @@ from geometry.errors import real_number
 
 from .angles import wrap_angle as wrap
 from .groups import is_omni
-from .bin_shapes import BinColumns, shape_var
+from .bin_shapes import BinColumns, Members, reach2, shape_var
 from .lobe_table import sigma_row
 from .logs import RssLog
 
@@ -93,6 +93,10 @@ class ModelOptions:
     bin_length_m, bin_angle_rad
         A bin of consecutive readings of one antenna spans at most this much path or
         boresight turn.
+    bin_extent
+        Whether a received bin's mean reading near the emitter is the model's mean over
+        the bin's extent (a straight segment, :func:`localize.bin_shapes.segment_extent`)
+        rather than the model at the bin's mean pose.
     """
 
     noise_db: float = 0.5
@@ -104,6 +108,7 @@ class ModelOptions:
     pattern_floor_db: float = 60.0
     bin_length_m: float = 0.3
     bin_angle_rad: float = math.radians(3.0)
+    bin_extent: bool = True
 
     def __post_init__(self) -> None:
         o = "ModelOptions"
@@ -153,6 +158,10 @@ class Readings:
         (N,) variance of the boresight direction inside each bin, rad².
     options
         The :class:`ModelOptions` they were built with.
+    member_start, member_xy, member_b
+        The bins' readings: (N,) index of each bin's first reading, (R, 2) every
+        reading's logged position and (R,) boresight, bin after bin (None: unknown, the
+        model is then taken at each bin's mean pose).
     """
 
     xy: np.ndarray
@@ -172,6 +181,9 @@ class Readings:
     spread: np.ndarray
     turn_var: np.ndarray
     options: ModelOptions
+    member_start: np.ndarray | None = None
+    member_xy: np.ndarray | None = None
+    member_b: np.ndarray | None = None
 
     def __len__(self) -> int:
         return int(self.xy.shape[0])
@@ -307,7 +319,7 @@ def _log_bins(log: RssLog, opt: ModelOptions, level0: int) -> tuple[dict[str, np
     jit = {r: _robot_jitter(log, log.rows_of(r)) for r in robots}
     cols: dict[str, list[np.ndarray]] = {k: [] for k in (
         "x", "y", "b", "dir", "present", "value", "count", "level", "pose", "yaw",
-        "sxx", "syy", "sxy", "tv")}
+        "sxx", "syy", "sxy", "tv", "rx", "ry", "rb")}
     for robot, ant, rows in series:
         omni = is_omni(ant)
         ids = _bins_of_series(log, rows, omni, opt)
@@ -325,6 +337,10 @@ def _log_bins(log: RssLog, opt: ModelOptions, level0: int) -> tuple[dict[str, np
         cols["syy"].append(mean(ey * ey))
         cols["sxy"].append(mean(ex * ey))
         cols["tv"].append(mean((b - mb[ids]) ** 2))
+        # The readings themselves, bin after bin (``ids`` never decreases).
+        cols["rx"].append(log.x[rows])
+        cols["ry"].append(log.y[rows])
+        cols["rb"].append(b)
         cols["b"].append(np.asarray(wrap(mb)))
         cols["dir"].append(np.full(n, not omni))
         present = np.bincount(ids, weights=ok.astype(float), minlength=n) > 0
@@ -395,7 +411,7 @@ def bin_readings(logs: RssLog | Sequence[RssLog], options: ModelOptions = ModelO
         parts.append(cols)
         level0 += n_lev
     keys = ("x", "y", "b", "dir", "present", "value", "count", "level", "pose", "yaw",
-            "sens", "q", "noise", "sxx", "syy", "sxy", "tv")
+            "sens", "q", "noise", "sxx", "syy", "sxy", "tv", "rx", "ry", "rb")
     c = {k: (np.concatenate([p[k] for p in parts]) if parts else np.zeros(0)) for k in keys}
     xy = np.stack([c["x"], c["y"]], axis=-1) if parts else np.zeros((0, 2))
     var = _bin_noise_var(c["noise"], c["count"])
@@ -404,7 +420,8 @@ def bin_readings(logs: RssLog | Sequence[RssLog], options: ModelOptions = ModelO
                     _design_weights(xy, var, options), c["sens"], c["q"], c["pose"],
                     c["yaw"], c["noise"],
                     np.stack([c["sxx"], c["syy"], c["sxy"]], axis=-1) if parts else np.zeros((0, 3)),
-                    c["tv"], options)
+                    c["tv"], options, (np.cumsum(c["count"]) - c["count"]).astype(np.intp),
+                    np.stack([c["rx"], c["ry"]], axis=-1) if parts else np.zeros((0, 2)), c["rb"])
 
 
 def _bin_noise_var(noise: np.ndarray, count: np.ndarray) -> np.ndarray:
@@ -437,7 +454,22 @@ def _bins(r: Readings, sel: slice | np.ndarray, averaged: bool) -> BinColumns:
                       r.cos_sin[0][sel], r.cos_sin[1][sel], r.spread[sel, 0],
                       r.spread[sel, 1],
                       r.spread[sel, 2], yaw2 + r.turn_var[sel], jitter_row,
-                      opt.min_distance_m ** 2, float(opt.gain_dbi), float(opt.pattern_floor_db))
+                      opt.min_distance_m ** 2, float(opt.gain_dbi), float(opt.pattern_floor_db),
+                      _members(r, sel) if averaged and opt.bin_extent else None)
+
+
+def _members(r: Readings, sel: slice | np.ndarray) -> Members | None:
+    """The readings of the bins ``sel`` (:class:`localize.bin_shapes.Members`); None
+    when they are unknown."""
+    # Within the clamp every bin is near: the near field's bound applies to a lone
+    # reading too.
+    reach = np.maximum(reach2(r.spread[sel, 0], r.spread[sel, 1], r.spread[sel, 2]),
+                       r.options.min_distance_m ** 2)
+    if r.member_xy is None:
+        return None
+    return Members(r.member_start[sel], r.count[sel].astype(np.intp), reach, r.yaw_sigma[sel],
+                   r.member_xy[:, 0], r.member_xy[:, 1], np.cos(r.member_b),
+                   np.sin(r.member_b))
 
 
 def shape_and_variance(r: Readings, pts: np.ndarray, idx: np.ndarray | None = None, *,
