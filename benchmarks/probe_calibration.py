@@ -13,6 +13,7 @@ bench_localize's emitters and seeds, with the plan; ``--hard`` for its hard cond
     python benchmarks/probe_calibration.py dump ROW [ROW ...] --logs 40 --out probe.json
     python benchmarks/probe_calibration.py show probe.json
     python benchmarks/probe_calibration.py rules probe.json   # fix-or-not rules, offline
+    python benchmarks/probe_calibration.py levels probe.json  # the posterior's 50/80/95 %
 """
 
 from __future__ import annotations
@@ -88,6 +89,17 @@ def _mass_m2(post, centre: np.ndarray, truth: np.ndarray) -> float:
     return float(post.mass[r < np.hypot(*(truth - centre))].sum())
 
 
+def truth_level(post, truth: np.ndarray) -> float:
+    """The posterior mass of the cells denser than the one holding the truth: the level
+    of the smallest credible set that reaches it (uniform on [0, 1] for a calibrated
+    posterior; 1 when no cell holds it)."""
+    inside = np.all(np.abs(post.centers - truth) <= post.sizes[:, None] / 2 * 1.000001, axis=1)
+    if not inside.any():
+        return 1.0
+    dens = post.mass / post.sizes ** 2
+    return float(post.mass[dens > dens[inside].max()].sum())
+
+
 def probe_log(log: RssLog, em, kw: dict, solver: RobustSolver, refit: bool = False) -> dict:
     plan = kw.get("plan")
     world = kw.get("world", plan.world if plan is not None else None)
@@ -107,7 +119,8 @@ def probe_log(log: RssLog, em, kw: dict, solver: RobustSolver, refit: bool = Fal
     truth = np.array([em.x, em.y])
     row = dict(lines_success=bool(est.success), success=bool(fin.success), reason=fin.reason,
                region_holds=bool(post.region.covers(shapely.Point(*truth))),
-               region_area=float(post.region_area_m2))
+               region_area=float(post.region_area_m2),
+               truth_level=truth_level(post, np.array([em.x, em.y])))
     row.update(map_err_all=float(np.hypot(post.x - em.x, post.y - em.y)),
                compact_all=bool(post.compact))
     if est.x is None:
@@ -208,6 +221,25 @@ def rules(path: Path) -> None:
                   f"{e.mean():.2f} m | {np.median(e):.3f} m |")
 
 
+def levels(path: Path) -> None:
+    """The posterior's own calibration: the share of logs whose truth lies in the
+    50 / 80 / 95 % credible sets (the cells densest first), with its binomial standard
+    error at 95 %, and the same over the fixes alone."""
+    res = json.loads(path.read_text())
+    print("| row | logs | in 50 % set | in 80 % set | in 95 % set | fixes | fixes: 50 / 80 / 95 % |")
+    print("|---|---|---|---|---|---|---|")
+    for key, rows in res.items():
+        lv = np.array([r["truth_level"] for r in rows if "truth_level" in r])
+        if lv.size == 0:
+            continue
+        fx = np.array([r["truth_level"] for r in rows if r["success"] and "truth_level" in r])
+        cells = [f"{100 * np.mean(lv < q):.0f} %" for q in (0.5, 0.8, 0.95)]
+        se = 100 * np.sqrt(0.95 * 0.05 / lv.size)
+        fcell = " / ".join(f"{100 * np.mean(fx < q):.0f}" for q in (0.5, 0.8, 0.95)) if fx.size else ""
+        print(f"| {key} | {lv.size} | {cells[0]} | {cells[1]} | {cells[2]} (±{se:.1f}) | "
+              f"{fx.size} | {fcell} |")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -216,13 +248,15 @@ def main() -> None:
     d.add_argument("--logs", type=int, default=40)
     d.add_argument("--out", type=Path, required=True)
     d.add_argument("--hard", action="store_true")
-    for name in ("show", "rules"):
+    for name in ("show", "rules", "levels"):
         sub.add_parser(name).add_argument("path", type=Path)
     args = ap.parse_args()
     if args.cmd == "dump":
         dump(args.rows, args.logs, args.out, args.hard)
     elif args.cmd == "rules":
         rules(args.path)
+    elif args.cmd == "levels":
+        levels(args.path)
     else:
         show(args.path)
 

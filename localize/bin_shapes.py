@@ -138,6 +138,8 @@ def shape_var(b: BinColumns, px: np.ndarray, py: np.ndarray
                 varies = True
             var += spread if b.every_directional else np.where(b.directional, spread, 0.0)
     if near is not None and near[0].size:
+        # The distance loss of the near pairs, the mean over the bin's readings in place
+        # of the value at the mean pose (the lobe stays the bin's averaged one).
         shape[near], extra = _members_mean(b, px, py, near)
         if np.any(extra > 0.0):
             if not varies:
@@ -157,13 +159,15 @@ def _members_mean(b: BinColumns, px: np.ndarray, py: np.ndarray,
     """The mean reading without its level of the pairs ``near`` (points, bins), and the
     variance the near field adds to it.
 
-    The mean in dB of the model at each of the bin's readings (the lobe at each
-    reading's boresight, spread by the heading jitter alone: the turn and the swing
-    are in the readings' own poses).  Within ``min_distance_m`` of the point the model
-    does not know the distance loss: an emitter level with the receivers gains the
-    free-space ``−20·log10 d`` (``d`` down to :data:`NEAR_FLOOR_M`), one at an antenna's
-    height no more than the clamp.  The mean is taken halfway between the two, with
-    the variance of a uniform law between them, ``Δ²/12``."""
+    The mean in dB of the model at each of the bin's readings: the clamped distance
+    loss and the lobe at the reading's own boresight and line of sight (spread by the
+    heading jitter alone: the turn and the swing are in the readings' poses).  Within
+    ``min_distance_m`` the model does not know the distance loss: an emitter at an
+    antenna's height gives the clamp, one level with the receivers gains up to the
+    free-space ``−20·log10 d`` (``d`` down to :data:`NEAR_FLOOR_M`).  That excess ``Δ``
+    (the bin's mean) is allowed for as a variance, ``Δ²/3`` (the second moment of a
+    uniform law on ``[0, Δ]``), not in the mean: a mean that followed free space down
+    to millimetres made modes millimetres wide that missed the emitter."""
     m = b.members
     i, k = near
     n = m.count[k]
@@ -173,9 +177,9 @@ def _members_mean(b: BinColumns, px: np.ndarray, py: np.ndarray,
     ex = px[i[pair], 0] - m.x[at]
     ey = py[i[pair], 0] - m.y[at]
     d2 = ex * ex + ey * ey
-    free = np.log(np.maximum(d2, NEAR_FLOOR_M ** 2))
     clamped = np.log(np.maximum(d2, b.min_d2))
-    val = (free + clamped) * (-0.25 * _DB20)
+    excess = clamped - np.log(np.maximum(d2, NEAR_FLOOR_M ** 2))
+    val = clamped * (-0.5 * _DB20)
     if b.directional is not None:
         cb, sb = m.cb[at], m.sb[at]
         theta = np.arctan2(ey * cb - ex * sb, ex * cb + ey * sb)
@@ -183,8 +187,8 @@ def _members_mean(b: BinColumns, px: np.ndarray, py: np.ndarray,
         j0, wt = theta_index(theta)
         gain = lookup(mean_t, sigma_row(m.yaw_sigma[k][pair]), j0, wt)
         val += gain if b.every_directional else np.where(b.directional[k][pair], gain, 0.0)
-    gap = np.bincount(pair, weights=(clamped - free) * (0.5 * _DB20), minlength=i.size) / n
-    return np.bincount(pair, weights=val, minlength=i.size) / n, gap * gap / 12.0
+    gap = np.bincount(pair, weights=excess * (0.5 * _DB20), minlength=i.size) / n
+    return np.bincount(pair, weights=val, minlength=i.size) / n, gap * gap / 3.0
 
 
 def _lobe(b: BinColumns, dx: np.ndarray, dy: np.ndarray, d2: np.ndarray

@@ -32,7 +32,7 @@ from scipy.spatial import cKDTree
 
 from .logs import RssLog
 from .readings_model import (ModelOptions, Readings, bin_readings, log_likelihood,
-                             shape_and_variance, with_shadowing)
+                             residual_noise, shape_and_variance, with_noise, with_shadowing)
 
 if TYPE_CHECKING:  # annotations only
     from shapely.geometry.base import BaseGeometry
@@ -297,6 +297,26 @@ def _refine(readings: Readings, support: BaseGeometry, seeds: np.ndarray, *, cre
     return centers, sizes, logp
 
 
+#: The residuals' noise replaces the log's when it is lower by more than this share.
+_CLEANER_SHARE = 0.1
+
+
+def _cleaner_noise(readings: Readings, x: float, y: float) -> float | None:
+    """The receiver noise the model's residuals at ``(x, y)`` show
+    (:func:`localize.readings_model.residual_noise`) when it is more than
+    :data:`_CLEANER_SHARE` below the log's own measure, else None.  The log's measure
+    takes the profile's curvature near the emitter for noise (directional logs: 0.59 dB
+    median, 0.88 dB at the 90th percentile, for a simulated 0.5 dB); noise above it is
+    the residual check's to find.  Logs fused with different noises keep theirs."""
+    noise = readings.noise
+    if noise.size == 0 or np.ptp(noise) > 0.0:
+        return None
+    got = residual_noise(readings, x, y)
+    if got is None or got >= (1.0 - _CLEANER_SHARE) * float(noise[0]):
+        return None
+    return got
+
+
 _MIN_CORRELATED_DB = 0.25  # below this, correlated residuals are taken as chance
 #: Standard errors (under independent residuals) the correlated shadowing's s² must
 #: reach to be allowed for: the spread check's three, one-sided.
@@ -476,8 +496,16 @@ def posterior(logs: RssLog | Sequence[RssLog], world: Map | BaseGeometry | None 
     kw = dict(credible=credible, n_cells=n_cells, min_cells=min_cells, max_rounds=max_rounds)
     centers, sizes, logp = _refine(readings, support, seeds, **kw)
     best = int(np.argmax(logp))
-    better = _noise_check(readings, *_peak(readings, centers, sizes, logp, best, support)
-                          ) if readings.heard else None
+    if readings.heard:
+        peak = _peak(readings, centers, sizes, logp, best, support)
+        cleaner = _cleaner_noise(readings, *peak)
+        if cleaner is not None:
+            readings = with_noise(readings, cleaner)
+            seeds = np.vstack([seeds, peak[None, :]])
+            centers, sizes, logp = _refine(readings, support, seeds, **kw)
+            best = int(np.argmax(logp))
+            peak = _peak(readings, centers, sizes, logp, best, support)
+    better = _noise_check(readings, *peak) if readings.heard else None
     if better is not None:
         readings = with_shadowing(readings, better.shadowing_db)
         # The first pass's maximum stays an anchor: the second pass must not lose a

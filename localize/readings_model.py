@@ -48,23 +48,23 @@ from geometry.errors import real_number
 from .angles import wrap_angle as wrap
 from .groups import is_omni
 from .bin_shapes import BinColumns, Members, reach2, shape_var
-from .lobe_table import sigma_row
+from .lobe_table import lookup, sigma_row, stepped_pattern, theta_index
+from .log_scatter import MIN_NOISE_SAMPLES, dropout_share, log_noise, robot_jitter, scatter_noise
 from .logs import RssLog
 
-__all__ = ["ModelOptions", "Readings", "bin_readings", "log_likelihood", "shape_and_variance",
-           "with_shadowing"]
+__all__ = ["ModelOptions", "Readings", "bin_readings", "log_likelihood", "residual_noise",
+           "shape_and_variance", "with_noise", "with_shadowing"]
 
 _DB20 = 20.0 / math.log(10.0)
-_MAD = 1.4826
 _STRONG_DB = 3.0  # a reading this far above the sensitivity cannot be lost to it
-_NEIGHBOUR_S = 10.0  # how far in time a missing reading's neighbours may be
-_Q_RANGE = (0.01, 0.9)
+# The noise is measured on directional readings whose boresight turned by at most the
+# larger of these over two steps (the jitter's: √2 of it per step, three of those).
+_TURN_FLOOR_RAD = math.radians(1.0)
+_TURN_JITTERS = 3.0 * math.sqrt(2.0)
 _MISSING_SPAN = 4.0  # a bin of missing readings spans this many bins of received ones
 _NEWTON = 1
 _WEIGHT_CHUNK = 128  # rows of the bin-to-bin correlations per block (cache-sized)
 _BLOCK_CELLS = 32_768  # points × bins of one block of the likelihood
-_MIN_NOISE_SAMPLES = 20
-_MIN_NOISE_DB = 0.01  # a receiver is never taken to be cleaner than this
 
 
 @dataclass(frozen=True)
@@ -158,10 +158,11 @@ class Readings:
         (N,) variance of the boresight direction inside each bin, rad².
     options
         The :class:`ModelOptions` they were built with.
-    member_start, member_xy, member_b
+    member_start, member_xy, member_b, member_v, member_first
         The bins' readings: (N,) index of each bin's first reading, (R, 2) every
-        reading's logged position and (R,) boresight, bin after bin (None: unknown, the
-        model is then taken at each bin's mean pose).
+        reading's logged position, (R,) boresight, reading (dBm, NaN when missing) and
+        whether it starts its antenna's series, bin after bin (None: unknown, the model
+        is then taken at each bin's mean pose).
     """
 
     xy: np.ndarray
@@ -184,6 +185,8 @@ class Readings:
     member_start: np.ndarray | None = None
     member_xy: np.ndarray | None = None
     member_b: np.ndarray | None = None
+    member_v: np.ndarray | None = None
+    member_first: np.ndarray | None = None
 
     def __len__(self) -> int:
         return int(self.xy.shape[0])
@@ -216,63 +219,6 @@ class Readings:
     def heard(self) -> bool:
         """Whether any reading was received."""
         return bool(np.any(self.present))
-
-
-def _jitter(v: np.ndarray) -> float:
-    """Scatter of a pose coordinate about a locally straight path: from the median of
-    its second differences (0 for exact poses; vertices and turns are outliers)."""
-    if v.size < 3:
-        return 0.0
-    d2 = v[2:] - 2.0 * v[1:-1] + v[:-2]
-    return float(_MAD * np.median(np.abs(d2)) / math.sqrt(6.0))
-
-
-def _robot_jitter(log: RssLog, rows: np.ndarray) -> tuple[float, float]:
-    """Position and heading jitter of one robot from its distinct poses."""
-    t = log.t[rows]
-    first = np.r_[True, np.diff(t) != 0]
-    r = rows[first]
-    pos = math.hypot(_jitter(log.x[r]), _jitter(log.y[r])) / math.sqrt(2.0)
-    return pos, _jitter(np.unwrap(log.yaw[r]))
-
-
-def _log_noise(log: RssLog, series: list[np.ndarray], nominal: float) -> float:
-    """The log's receiver noise (dB): the scatter of the second differences of
-    consecutive received readings, which a smooth profile (and smooth shadowing) hardly
-    moves; ``nominal`` when fewer than :data:`_MIN_NOISE_SAMPLES` are at hand."""
-    d2 = []
-    for rows in series:
-        v = log.rss[rows]
-        ok = np.isfinite(v)
-        run = ok[2:] & ok[1:-1] & ok[:-2]
-        d2.append((v[2:] - 2.0 * v[1:-1] + v[:-2])[run])
-    d = np.concatenate(d2) if d2 else np.zeros(0)
-    if d.size < _MIN_NOISE_SAMPLES:
-        return nominal
-    return max(float(_MAD * np.median(np.abs(d)) / math.sqrt(6.0)), _MIN_NOISE_DB)
-
-
-def _dropout(log: RssLog, series: list[np.ndarray], floor: float) -> float:
-    """Share of readings missing where their received neighbours were strong."""
-    strong_missing = strong_present = 0
-    for rows in series:
-        v = log.rss[rows]
-        t = log.t[rows]
-        ok = np.isfinite(v)
-        strong_present += int(np.sum(v[ok] >= floor))
-        if not ok.any() or ok.all():
-            continue
-        idx = np.flatnonzero(ok)
-        miss = np.flatnonzero(~ok)
-        after = np.searchsorted(idx, miss)
-        has = (after > 0) & (after < idx.size)
-        prev, nxt = idx[np.clip(after - 1, 0, idx.size - 1)], idx[np.clip(after, 0, idx.size - 1)]
-        near = has & (t[miss] - t[prev] <= _NEIGHBOUR_S) & (t[nxt] - t[miss] <= _NEIGHBOUR_S)
-        strong = near & (v[prev] >= floor) & (v[nxt] >= floor)
-        strong_missing += int(strong.sum())
-    total = strong_missing + strong_present
-    q = strong_missing / total if total else _Q_RANGE[0]
-    return float(min(max(q, _Q_RANGE[0]), _Q_RANGE[1]))
 
 
 def _bins_of_series(log: RssLog, rows: np.ndarray, omni: bool, opt: ModelOptions
@@ -313,13 +259,16 @@ def _log_bins(log: RssLog, opt: ModelOptions, level0: int) -> tuple[dict[str, np
     series = _series(log)
     ok_all = np.isfinite(log.rss)
     sens = float(np.min(log.rss[ok_all])) if ok_all.any() else -math.inf
-    q = _dropout(log, [s[2] for s in series], sens + _STRONG_DB)
-    noise = _log_noise(log, [s[2] for s in series], opt.noise_db)
+    q = dropout_share(log, [s[2] for s in series], sens + _STRONG_DB)
     robots = {r: k for k, r in enumerate(log.robots())}
-    jit = {r: _robot_jitter(log, log.rows_of(r)) for r in robots}
+    jit = {r: robot_jitter(log, log.rows_of(r)) for r in robots}
+    # A boresight turning faster than its jitter over two steps sweeps the lobe.
+    limits = [math.inf if is_omni(ant) else max(_TURN_FLOOR_RAD, _TURN_JITTERS * jit[r][1])
+              for r, ant, _ in series]
+    noise = log_noise(log, [s[2] for s in series], opt.noise_db, limits)
     cols: dict[str, list[np.ndarray]] = {k: [] for k in (
         "x", "y", "b", "dir", "present", "value", "count", "level", "pose", "yaw",
-        "sxx", "syy", "sxy", "tv", "rx", "ry", "rb")}
+        "sxx", "syy", "sxy", "tv", "rx", "ry", "rb", "rv", "rf")}
     for robot, ant, rows in series:
         omni = is_omni(ant)
         ids = _bins_of_series(log, rows, omni, opt)
@@ -341,6 +290,8 @@ def _log_bins(log: RssLog, opt: ModelOptions, level0: int) -> tuple[dict[str, np
         cols["rx"].append(log.x[rows])
         cols["ry"].append(log.y[rows])
         cols["rb"].append(b)
+        cols["rv"].append(log.rss[rows])
+        cols["rf"].append(np.arange(rows.size) == 0)
         cols["b"].append(np.asarray(wrap(mb)))
         cols["dir"].append(np.full(n, not omni))
         present = np.bincount(ids, weights=ok.astype(float), minlength=n) > 0
@@ -411,7 +362,7 @@ def bin_readings(logs: RssLog | Sequence[RssLog], options: ModelOptions = ModelO
         parts.append(cols)
         level0 += n_lev
     keys = ("x", "y", "b", "dir", "present", "value", "count", "level", "pose", "yaw",
-            "sens", "q", "noise", "sxx", "syy", "sxy", "tv", "rx", "ry", "rb")
+            "sens", "q", "noise", "sxx", "syy", "sxy", "tv", "rx", "ry", "rb", "rv", "rf")
     c = {k: (np.concatenate([p[k] for p in parts]) if parts else np.zeros(0)) for k in keys}
     xy = np.stack([c["x"], c["y"]], axis=-1) if parts else np.zeros((0, 2))
     var = _bin_noise_var(c["noise"], c["count"])
@@ -421,12 +372,56 @@ def bin_readings(logs: RssLog | Sequence[RssLog], options: ModelOptions = ModelO
                     c["yaw"], c["noise"],
                     np.stack([c["sxx"], c["syy"], c["sxy"]], axis=-1) if parts else np.zeros((0, 3)),
                     c["tv"], options, (np.cumsum(c["count"]) - c["count"]).astype(np.intp),
-                    np.stack([c["rx"], c["ry"]], axis=-1) if parts else np.zeros((0, 2)), c["rb"])
+                    np.stack([c["rx"], c["ry"]], axis=-1) if parts else np.zeros((0, 2)), c["rb"],
+                    c["rv"], c["rf"].astype(bool))
 
 
 def _bin_noise_var(noise: np.ndarray, count: np.ndarray) -> np.ndarray:
     """Receiver-noise variance of each bin's mean reading, dB²."""
     return noise ** 2 / np.maximum(count, 1.0)
+
+
+def residual_noise(r: Readings, x: float, y: float) -> float | None:
+    """The receiver noise (dB) of the scatter of second differences of consecutive
+    readings' residuals from the model at ``(x, y)`` (the level drops out of them); None
+    when fewer than :data:`localize.log_scatter.MIN_NOISE_SAMPLES` triples are at hand.
+
+    Unlike the log's own measure (:func:`localize.log_scatter.log_noise`), the profile's
+    curvature is taken out: near the emitter, and where a directional lobe sweeps past
+    it, the readings' second differences are the model's, not the receiver's.  Triples
+    with a reading within ``min_distance_m`` of the point, where the model does not know
+    the loss, are left out."""
+    if r.member_v is None or r.member_xy.shape[0] < 3:
+        return None
+    opt = r.options
+    count = r.count.astype(np.intp)
+    directional = np.repeat(r.directional, count)
+    d2 = (r.member_xy[:, 0] - x) ** 2 + (r.member_xy[:, 1] - y) ** 2
+    shape = -0.5 * _DB20 * np.log(np.maximum(d2, opt.min_distance_m ** 2))
+    if directional.any():
+        dx, dy = x - r.member_xy[:, 0], y - r.member_xy[:, 1]
+        cb, sb = np.cos(r.member_b), np.sin(r.member_b)
+        j0, wt = theta_index(np.arctan2(dy * cb - dx * sb, dx * cb + dy * sb))
+        mean_t, _ = stepped_pattern(float(opt.gain_dbi), float(opt.pattern_floor_db))
+        gain = lookup(mean_t, sigma_row(np.repeat(r.yaw_sigma, count)), j0, wt)
+        shape = shape + np.where(directional, gain, 0.0)
+    res = r.member_v - shape
+    ok = (np.isfinite(res[2:]) & np.isfinite(res[1:-1]) & np.isfinite(res[:-2])
+          & ~r.member_first[1:-1] & ~r.member_first[2:])
+    far = d2 >= opt.min_distance_m ** 2
+    ok &= far[2:] & far[1:-1] & far[:-2]
+    d = (res[2:] - 2.0 * res[1:-1] + res[:-2])[ok]
+    if d.size < MIN_NOISE_SAMPLES:
+        return None
+    return scatter_noise(d)
+
+
+def with_noise(readings: Readings, noise_db: float) -> Readings:
+    """The same bins with another receiver noise (dB) for every log."""
+    noise = np.full(len(readings), float(noise_db))
+    weight = _design_weights(readings.xy, _bin_noise_var(noise, readings.count),
+                             readings.options)
+    return replace(readings, noise=noise, weight=weight)
 
 
 def with_shadowing(readings: Readings, shadowing_db: float) -> Readings:
@@ -498,13 +493,16 @@ class _Prepared:
     sens: np.ndarray
     q: np.ndarray
     wc: np.ndarray
+    log_var0: np.ndarray  # log of the received bins' point-free variance
 
 
 def _prepare(r: Readings) -> _Prepared:
     got, miss, onehot, hot = r._columns
-    return _Prepared(_bins(r, got, True), _bins(r, miss, False) if miss.size else None,
+    gc = _bins(r, got, True)
+    return _Prepared(gc, _bins(r, miss, False) if miss.size else None,
                      onehot, r.level[got], r.level[miss], hot, r.weight[got], r.value[got],
-                     r.sensitivity[miss], r.dropout[miss], r.weight[miss] * r.count[miss])
+                     r.sensitivity[miss], r.dropout[miss], r.weight[miss] * r.count[miss],
+                     np.log(gc.var0))
 
 
 def _by_bin(level: np.ndarray, idx: np.ndarray) -> np.ndarray:
@@ -561,8 +559,11 @@ def _block(r: Readings, pts: np.ndarray) -> np.ndarray:
     ar = a * res
     ar *= res
     ll = -0.5 * np.sum(ar, axis=1)
-    if varies:  # the variance depends on the point (pose jitter terms)
+    if varies:  # the variance depends on the point (pose jitter, the near field)
+        # Relative to the point-free variance, so that a block without near bins (whose
+        # variance does not vary) has the same constant as one with them.
         lv = np.log(var, out=var)
+        lv -= c.log_var0
         lv *= w
         ll -= 0.5 * np.sum(lv, axis=1)
     if c.miss is not None:

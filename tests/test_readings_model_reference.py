@@ -66,6 +66,43 @@ def _ref_shape_and_variance(r: Readings, pts, sel, averaged=True):
         if np.any(yaw > 0):
             spread = _ref_lookup(var_t, np.broadcast_to(yaw, theta.shape), j0, wt)
             var = var + np.where(directional, spread, 0.0)
+    if averaged and opt.bin_extent:
+        shape, var = _ref_near(r, pts, np.arange(len(r))[sel], shape, var)
+    return shape, var
+
+
+def _ref_near(r: Readings, pts, bins, shape, var):
+    """The near bins' mean over their readings, one bin at a time: the model at each
+    reading (clamped distance loss, the lobe at the reading's boresight under the heading
+    jitter alone), its mean, and the second moment of a uniform law over the free-space
+    excess (down to 1 mm) as a variance."""
+    opt = r.options
+    shape, var = shape.copy(), np.array(var, dtype=float)
+    mean_t, _ = smoothed_pattern(float(opt.gain_dbi), float(opt.pattern_floor_db))
+    for col, k in enumerate(bins):
+        sxx, syy, sxy = r.spread[k]
+        lam = 0.5 * (sxx + syy) + math.hypot(0.5 * (sxx - syy), sxy)
+        reach2 = max(3.0 * max(lam, 0.0) * 100.0, opt.min_distance_m ** 2)
+        d2c = (pts[:, 0] - r.xy[k, 0]) ** 2 + (pts[:, 1] - r.xy[k, 1]) ** 2
+        rows = np.flatnonzero(d2c < reach2)
+        if rows.size == 0:
+            continue
+        lo, n = int(r.member_start[k]), int(r.count[k])
+        q, b = r.member_xy[lo:lo + n], r.member_b[lo:lo + n]
+        ex = pts[rows, None, 0] - q[None, :, 0]
+        ey = pts[rows, None, 1] - q[None, :, 1]
+        d2 = ex * ex + ey * ey
+        free = -0.5 * _DB20 * np.log(np.maximum(d2, 1e-6))
+        clamped = -0.5 * _DB20 * np.log(np.maximum(d2, opt.min_distance_m ** 2))
+        val = clamped
+        if r.directional[k]:
+            theta = np.arctan2(ey * np.cos(b) - ex * np.sin(b),
+                               ex * np.cos(b) + ey * np.sin(b))
+            ft = np.abs(theta) * ((TABLE_THETA // 2) / np.pi)
+            j0 = np.minimum(ft.astype(np.int64), TABLE_THETA // 2 - 1)
+            val = val + _ref_lookup(mean_t, np.full(theta.shape, r.yaw_sigma[k]), j0, ft - j0)
+        shape[rows, col] = val.mean(axis=1)
+        var[rows, col] += (clamped - free).mean(axis=1) ** 2 / 3.0
     return shape, var
 
 
@@ -83,7 +120,9 @@ def _ref_log_likelihood(r: Readings, pts, newton=1):
     level = ((a * resid0) @ onehot) / np.where(den > 0, den, 1.0)
     res = resid0 - level @ onehot.T
     # A variance the same for every point only adds a constant: left out, as the model does.
-    ll_var = -0.5 * np.sum(w * np.log(var), axis=1) if np.any(r.pose_sigma > 0) else 0.0
+    # Relative to the point-free variance (noise and shadowing), as the model counts it.
+    var0 = (r.noise[got] ** 2 / r.count[got]) + r.options.shadowing_db ** 2
+    ll_var = -0.5 * np.sum(w * (np.log(var) - np.log(var0)), axis=1)
     if not miss.size:
         return -0.5 * np.sum(a * res * res, axis=1) + ll_var
     shape_m, var_m = _ref_shape_and_variance(r, pts, miss, averaged=False)
