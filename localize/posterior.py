@@ -31,8 +31,10 @@ import shapely
 from scipy.spatial import cKDTree
 
 from .logs import RssLog
+from .lobe_table import lookup, sigma_row, stepped_pattern, theta_index
+from .log_scatter import MIN_NOISE_SAMPLES, scatter_noise
 from .readings_model import (ModelOptions, Readings, bin_readings, log_likelihood,
-                             residual_noise, shape_and_variance, with_noise, with_shadowing)
+                             shape_and_variance, with_noise, with_shadowing)
 
 if TYPE_CHECKING:  # annotations only
     from shapely.geometry.base import BaseGeometry
@@ -50,6 +52,7 @@ _CLIMB_ROUNDS = 16
 _CLIMB_GAIN = 1e-3  # nats: smaller gains are a plateau, not a slope
 _CLIMB_STOP_M = 5e-3
 _ANCHOR_CELL_M = 0.02
+_DB20 = 20.0 / math.log(10.0)
 _N_STRONGEST = 2  # climbs from the strongest bins of each level
 _NEAR_STEP_M = 0.1  # their first step: the near field's scale, not the grid's
 _MAX_CELLS = 40_000  # a bound on memory and time, far above what a log needs
@@ -297,13 +300,48 @@ def _refine(readings: Readings, support: BaseGeometry, seeds: np.ndarray, *, cre
     return centers, sizes, logp
 
 
+def _residual_noise(r: Readings, x: float, y: float) -> float | None:
+    """The receiver noise (dB) of the scatter of second differences of consecutive
+    readings' residuals from the model at ``(x, y)`` (the level drops out of them); None
+    when fewer than :data:`localize.log_scatter.MIN_NOISE_SAMPLES` triples are at hand.
+
+    Unlike the log's own measure (:func:`localize.log_scatter.log_noise`), the profile's
+    curvature is taken out: near the emitter, and where a directional lobe sweeps past
+    it, the readings' second differences are the model's, not the receiver's.  Triples
+    with a reading within ``min_distance_m`` of the point, where the model does not know
+    the loss, are left out."""
+    if r.member_v is None or r.member_xy.shape[0] < 3:
+        return None
+    opt = r.options
+    count = r.count.astype(np.intp)
+    directional = np.repeat(r.directional, count)
+    d2 = (r.member_xy[:, 0] - x) ** 2 + (r.member_xy[:, 1] - y) ** 2
+    shape = -0.5 * _DB20 * np.log(np.maximum(d2, opt.min_distance_m ** 2))
+    if directional.any():
+        dx, dy = x - r.member_xy[:, 0], y - r.member_xy[:, 1]
+        cb, sb = np.cos(r.member_b), np.sin(r.member_b)
+        j0, wt = theta_index(np.arctan2(dy * cb - dx * sb, dx * cb + dy * sb))
+        mean_t, _ = stepped_pattern(float(opt.gain_dbi), float(opt.pattern_floor_db))
+        gain = lookup(mean_t, sigma_row(np.repeat(r.yaw_sigma, count)), j0, wt)
+        shape = shape + np.where(directional, gain, 0.0)
+    res = r.member_v - shape
+    ok = (np.isfinite(res[2:]) & np.isfinite(res[1:-1]) & np.isfinite(res[:-2])
+          & ~r.member_first[1:-1] & ~r.member_first[2:])
+    far = d2 >= opt.min_distance_m ** 2
+    ok &= far[2:] & far[1:-1] & far[:-2]
+    d = (res[2:] - 2.0 * res[1:-1] + res[:-2])[ok]
+    if d.size < MIN_NOISE_SAMPLES:
+        return None
+    return scatter_noise(d)
+
+
 #: The residuals' noise replaces the log's when it is lower by more than this share.
 _CLEANER_SHARE = 0.1
 
 
 def _cleaner_noise(readings: Readings, x: float, y: float) -> float | None:
     """The receiver noise the model's residuals at ``(x, y)`` show
-    (:func:`localize.readings_model.residual_noise`) when it is more than
+    (:func:`_residual_noise`) when it is more than
     :data:`_CLEANER_SHARE` below the log's own measure, else None.  The log's measure
     takes the profile's curvature near the emitter for noise (directional logs: 0.59 dB
     median, 0.88 dB at the 90th percentile, for a simulated 0.5 dB); noise above it is
@@ -311,7 +349,7 @@ def _cleaner_noise(readings: Readings, x: float, y: float) -> float | None:
     noise = readings.noise
     if noise.size == 0 or np.ptp(noise) > 0.0:
         return None
-    got = residual_noise(readings, x, y)
+    got = _residual_noise(readings, x, y)
     if got is None or got >= (1.0 - _CLEANER_SHARE) * float(noise[0]):
         return None
     return got

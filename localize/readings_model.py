@@ -48,12 +48,12 @@ from geometry.errors import real_number
 from .angles import wrap_angle as wrap
 from .groups import is_omni
 from .bin_shapes import BinColumns, Members, reach2, shape_var
-from .lobe_table import lookup, sigma_row, stepped_pattern, theta_index
-from .log_scatter import MIN_NOISE_SAMPLES, dropout_share, log_noise, robot_jitter, scatter_noise
+from .lobe_table import sigma_row
+from .log_scatter import dropout_share, log_noise, robot_jitter
 from .logs import RssLog
 
-__all__ = ["ModelOptions", "Readings", "bin_readings", "log_likelihood", "residual_noise",
-           "shape_and_variance", "with_noise", "with_shadowing"]
+__all__ = ["ModelOptions", "Readings", "bin_readings", "log_likelihood", "shape_and_variance",
+           "with_noise", "with_shadowing"]
 
 _DB20 = 20.0 / math.log(10.0)
 _STRONG_DB = 3.0  # a reading this far above the sensitivity cannot be lost to it
@@ -379,41 +379,6 @@ def bin_readings(logs: RssLog | Sequence[RssLog], options: ModelOptions = ModelO
 def _bin_noise_var(noise: np.ndarray, count: np.ndarray) -> np.ndarray:
     """Receiver-noise variance of each bin's mean reading, dB²."""
     return noise ** 2 / np.maximum(count, 1.0)
-
-
-def residual_noise(r: Readings, x: float, y: float) -> float | None:
-    """The receiver noise (dB) of the scatter of second differences of consecutive
-    readings' residuals from the model at ``(x, y)`` (the level drops out of them); None
-    when fewer than :data:`localize.log_scatter.MIN_NOISE_SAMPLES` triples are at hand.
-
-    Unlike the log's own measure (:func:`localize.log_scatter.log_noise`), the profile's
-    curvature is taken out: near the emitter, and where a directional lobe sweeps past
-    it, the readings' second differences are the model's, not the receiver's.  Triples
-    with a reading within ``min_distance_m`` of the point, where the model does not know
-    the loss, are left out."""
-    if r.member_v is None or r.member_xy.shape[0] < 3:
-        return None
-    opt = r.options
-    count = r.count.astype(np.intp)
-    directional = np.repeat(r.directional, count)
-    d2 = (r.member_xy[:, 0] - x) ** 2 + (r.member_xy[:, 1] - y) ** 2
-    shape = -0.5 * _DB20 * np.log(np.maximum(d2, opt.min_distance_m ** 2))
-    if directional.any():
-        dx, dy = x - r.member_xy[:, 0], y - r.member_xy[:, 1]
-        cb, sb = np.cos(r.member_b), np.sin(r.member_b)
-        j0, wt = theta_index(np.arctan2(dy * cb - dx * sb, dx * cb + dy * sb))
-        mean_t, _ = stepped_pattern(float(opt.gain_dbi), float(opt.pattern_floor_db))
-        gain = lookup(mean_t, sigma_row(np.repeat(r.yaw_sigma, count)), j0, wt)
-        shape = shape + np.where(directional, gain, 0.0)
-    res = r.member_v - shape
-    ok = (np.isfinite(res[2:]) & np.isfinite(res[1:-1]) & np.isfinite(res[:-2])
-          & ~r.member_first[1:-1] & ~r.member_first[2:])
-    far = d2 >= opt.min_distance_m ** 2
-    ok &= far[2:] & far[1:-1] & far[:-2]
-    d = (res[2:] - 2.0 * res[1:-1] + res[:-2])[ok]
-    if d.size < MIN_NOISE_SAMPLES:
-        return None
-    return scatter_noise(d)
 
 
 def with_noise(readings: Readings, noise_db: float) -> Readings:
