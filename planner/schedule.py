@@ -16,21 +16,18 @@ phase 0 for ``laps`` laps, transits, patrols phase 1, and so on; the schedule's 
   triangulate (the covered region shrunk by ``margin``), so that its objective counts what
   the earlier phases left, plus a band of ``margin`` around it; one phase after another.
 
-``phases=None`` (auto) takes the fewest phases that reach ``target_tau``, at most
-``max_phases`` (voronoi: it tries growing counts, skipping those the coverage per phase
-seen so far cannot bring to the target, :func:`_next_count`; residual: it adds phases
-until the target is reached); when none does, the best schedule found is returned with
-``reached=False`` and a note (``plan-routes`` prints it as a warning).  The phases are
+``phases=None`` (auto) looks for a count of phases that reaches ``target_tau``, at most
+``max_phases`` (voronoi: it tries growing counts, each predicted from the coverage seen so
+far by :func:`_next_count` and reached by splitting the worst-covered cells,
+:func:`_auto_count`; residual: it adds phases until the target is reached); when none
+does, the best schedule found is returned with ``reached=False`` and a note (``plan-routes`` prints it as a warning).  The phases are
 then ordered for short transits (:func:`order_phases`) and each robot gets a transit from
 each phase to the next (:func:`transits_between`).
 """
 
 from __future__ import annotations
 
-import concurrent.futures as cf
-import itertools
 import math
-import multiprocessing
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Any
@@ -41,16 +38,17 @@ from scipy.sparse.csgraph import connected_components
 from shapely.geometry import Polygon
 
 from geometry import InputError, Map, Sensing
-from geometry.commandline import ignore_interrupts, stop_workers
 from geometry.errors import describe
 from geometry.maps.model import polygonal
 from geometry.observations import coverage
 from objectives import metrics
 
-from .design import DesignOptions, design, fits_map, separation_for
+from .design import DesignOptions, default_maxiter, design, fits_map, separation_for
 from .partition import voronoi_cells
 from .plan import Plan, dump_schedule_plan
-from .transit import TransitSpace, transit_path
+from .phase_order import Transit, order_phases, transits_between
+from .phase_runner import phase_runner
+from .transit import TransitSpace
 
 __all__ = ["METHODS", "DEFAULT_METHOD", "ScheduleOptions", "Transit", "Schedule",
            "schedule_tau", "order_phases", "transits_between", "plan_schedule", "dump_schedule"]
@@ -119,25 +117,6 @@ class ScheduleOptions:
             raise bad("speed", "a speed > 0 m/s")
         if self.margin is not None and not (math.isfinite(self.margin) and self.margin >= 0):
             raise bad("margin", "a distance >= 0 m")
-
-
-@dataclass(frozen=True)
-class Transit:
-    """One robot's drive from the end of one phase to the start of the next.
-
-    ``waypoints`` (k, 2) run from the robot's waypoint 0 of ``from_phase`` (where its last
-    lap ends) to its waypoint 0 of ``to_phase``.
-    """
-
-    robot: str
-    from_phase: int
-    to_phase: int
-    waypoints: np.ndarray
-
-    @property
-    def length(self) -> float:
-        """Length of the transit, metres."""
-        return float(np.sum(np.hypot(*np.diff(self.waypoints, axis=0).T)))
 
 
 @dataclass(frozen=True)
@@ -232,8 +211,11 @@ def drivable(world: Map, space: TransitSpace) -> shapely.Geometry:
     if count <= 1:
         return world.free
     big = int(np.argmax(np.bincount(labels)))
-    others = shapely.multipoints(nodes[labels != big])
-    cut = shapely.buffer(others, space.clearance + 3.0 * space.cell, quad_segs=2)
+    # One disc per node, then their union: GEOS buffers a MultiPoint of a few hundred
+    # points some 200× slower (8 s on the cluttered site) for the same polygon.
+    discs = shapely.buffer(shapely.points(nodes[labels != big]),
+                           space.clearance + 3.0 * space.cell, quad_segs=2)
+    cut = shapely.union_all(discs)
     return polygonal(shapely.difference(world.free, cut))
 
 
@@ -279,47 +261,6 @@ def _design_phase(job: _PhaseJob) -> Plan:
 Runner = Callable[[Sequence[_PhaseJob]], list[Plan]]
 
 
-def _connect(address: str) -> Any:
-    """A ``distributed.Client`` on ``address``, or an InputError naming the address."""
-    from distributed import Client  # noqa: PLC0415 - only for cluster runs
-
-    try:
-        return Client(address, timeout=10, set_as_default=False)
-    except (OSError, TimeoutError, ValueError) as exc:
-        raise InputError("connect_scheduler", "address",
-                         "a Dask scheduler answering within 10 s", f"{address!r} ({exc})"
-                         ) from None
-
-
-def _runner(workers: int, scheduler: Any = None) -> Runner:
-    """Runs independent phase designs: in this process, a spawned pool, or on Dask."""
-    def run(jobs: Sequence[_PhaseJob]) -> list[Plan]:
-        if scheduler is not None:
-            from distributed import Client  # noqa: PLC0415 - only for cluster runs
-
-            client = scheduler if isinstance(scheduler, Client) else _connect(scheduler)
-            futures = client.map(_design_phase, list(jobs), pure=False)
-            return list(client.gather(futures))
-        if workers > 1 and len(jobs) == 1:
-            # One cell: its search scores each generation over the workers instead (the
-            # plan does not depend on the workers).
-            jobs = [replace(jobs[0], options=replace(jobs[0].options, workers=workers))]
-        if workers <= 1 or len(jobs) <= 1:
-            return [_design_phase(j) for j in jobs]
-        ctx = multiprocessing.get_context("spawn")
-        pool = cf.ProcessPoolExecutor(min(workers, len(jobs)), mp_context=ctx,
-                                      initializer=ignore_interrupts)
-        try:
-            return list(pool.map(_design_phase, jobs))
-        except BaseException:
-            # Ctrl-C or a failed cell: stop the other cells now instead of waiting for them.
-            stop_workers(pool)
-            raise
-        finally:
-            pool.shutdown(wait=True, cancel_futures=True)
-    return run
-
-
 def _job(world: Map, region: shapely.Geometry, shapes: Sequence[str], sensing: Sensing,
          weights: Sequence[float], clearance: float, separation: float,
          options: DesignOptions, reach: shapely.Geometry | None = None) -> _PhaseJob | None:
@@ -341,24 +282,71 @@ def _voronoi(world: Map, n: int, make: Callable[[shapely.Geometry, int], _PhaseJ
              margin: float, run: Runner) -> list[Plan]:
     """One placement per centroidal Voronoi cell (cells grown by ``margin``), in parallel."""
     cells = voronoi_cells(world, n, seed=0).cells
-    jobs = []
+    return [p for _, p in _design_cells(world, cells, make, margin, run, 0, n == 1)]
+
+
+#: Seed indices of the phases that split cells get, after those of fresh partitions
+#: (0 .. 2n: cells and their retries), so that no two designs of one schedule share a seed.
+_SPLIT_SEEDS = 100_000
+
+
+def _design_cells(world: Map, cells: Sequence[shapely.Geometry],
+                  make: Callable[[shapely.Geometry, int], _PhaseJob | None], margin: float,
+                  run: Runner, first: int, whole: bool = False
+                  ) -> list[tuple[int, Plan]]:
+    """(k, placement) for each cell k of ``cells`` that gets a placement keeping the rules.
+
+    Cell k is designed with seed index ``first + k`` (``whole``: on all of M).
+    """
+    jobs, owners = [], []
     for k, cell in enumerate(cells):
-        job = make(shapely.buffer(cell, margin), k) if n > 1 else make(world.free, k)
+        job = make(shapely.buffer(cell, margin), first + k) if not whole \
+            else make(world.free, first + k)
         # A cell the swarm does not fit: plan on the whole map around it instead.
-        job = job or make(shapely.buffer(cell, 4 * margin + 1.0), k) or make(world.free, k)
+        job = job or make(shapely.buffer(cell, 4 * margin + 1.0), first + k) \
+            or make(world.free, first + k)
         if job is not None:
             jobs.append(job)
+            owners.append(k)
     plans = run(jobs)
     # A design that ends with routes breaking the rules (η > 0; the cell was too tight for
     # the search) is planned again on the whole map; if that fails too, the phase is left out
     # (no robot could drive it).
     again = [k for k, p in enumerate(plans) if p.metrics.eta != 0.0]
     if again:
-        retry = [(k, make(world.free, len(cells) + k)) for k in again]
+        retry = [(k, make(world.free, first + len(cells) + k)) for k in again]
         retry = [(k, j) for k, j in retry if j is not None]
         for (k, _), p in zip(retry, run([j for _, j in retry])):
             plans[k] = p
-    return [p for p in plans if p.metrics.eta == 0.0]
+    return [(c, p) for c, p in zip(owners, plans) if p.metrics.eta == 0.0]
+
+
+def _split_worst(world: Map, done: list[tuple[shapely.Geometry, Plan]], k: int,
+                 make: Callable[[shapely.Geometry, int], _PhaseJob | None], margin: float,
+                 run: Runner, first: int) -> list[tuple[shapely.Geometry, Plan]]:
+    """``done`` (cell, placement) with its ``k`` cells of most untriangulated area split.
+
+    The two halves of each (a 2-cell centroidal partition of the cell) get fresh placements
+    (seed indices from ``first``) that replace the cell's; the other phases are kept as they
+    are, so a larger count costs two designs per split instead of a whole new partition.  A
+    cell neither of whose halves gets a placement keeping the rules keeps its own.
+    """
+    covered = _covered([p for _, p in done])
+    left = [shapely.difference(shapely.intersection(c, world.free), covered).area
+            for c, _ in done]
+    worst = sorted(range(len(done)), key=lambda i: (-left[i], i))[:k]
+    halves, parent = [], []
+    for i in worst:
+        sub = region_map(world, done[i][0])
+        if sub.free.is_empty or sub.area < 2 * _MIN_REGION:
+            continue
+        for half in voronoi_cells(sub, 2, seed=0).cells:
+            halves.append(half)
+            parent.append(i)
+    designed = _design_cells(world, halves, make, margin, run, first)
+    replaced = {parent[j] for j, _ in designed}
+    return ([d for i, d in enumerate(done) if i not in replaced]
+            + [(halves[j], p) for j, p in designed])
 
 
 def _residual(world: Map, n: int, make: Callable[[shapely.Geometry, int], _PhaseJob | None],
@@ -379,65 +367,6 @@ def _residual(world: Map, n: int, make: Callable[[shapely.Geometry, int], _Phase
             break
         plans += run([job])
     return plans
-
-
-# --------------------------------------------------------------------------- order, transits
-
-
-def _centre(plan: Plan) -> np.ndarray:
-    return np.mean([r.patrol.centroid for r in plan.robots], axis=0)
-
-
-def order_phases(plans: Sequence[Plan]) -> list[int]:
-    """The order of ``plans`` whose path through the swarms' centres is shortest.
-
-    Exhaustive over the orders for up to 8 phases (8! paths), greedy nearest neighbour
-    from every start beyond.  Ties go to the order first in lexicographic order, so the
-    result is deterministic.
-
-    Examples
-    --------
-    >>> order_phases([])
-    []
-    """
-    n = len(plans)
-    if n <= 2:
-        return list(range(n))
-    c = np.array([_centre(p) for p in plans])
-    d = np.hypot(*(c[:, None, :] - c[None, :, :]).transpose(2, 0, 1))
-    if n <= 8:
-        best = min(itertools.permutations(range(n)),
-                   key=lambda o: (round(sum(d[a, b] for a, b in zip(o, o[1:])), 9), o))
-        return list(best)
-    tours = []
-    for start in range(n):
-        order, left = [start], set(range(n)) - {start}
-        while left:
-            nxt = min(left, key=lambda j: (d[order[-1], j], j))
-            order.append(nxt)
-            left.remove(nxt)
-        tours.append((round(sum(d[a, b] for a, b in zip(order, order[1:])), 9), order))
-    return min(tours)[1]
-
-
-def transits_between(plans: Sequence[Plan], clearance: float,
-                     space: TransitSpace | None = None) -> list[Transit]:
-    """Each robot's transit from each phase to the next (:func:`planner.transit.transit_path`).
-
-    A robot's transit runs from its waypoint 0 in phase k (where its last lap ends) to its
-    waypoint 0 in phase k + 1: a short path on the whole map keeping ``clearance`` from
-    every wall (the routes of the other robots are not obstacles: they are driven at other
-    times).
-    """
-    if len(plans) < 2:
-        return []
-    space = space if space is not None else TransitSpace.build(plans[0].world, clearance)
-    out: list[Transit] = []
-    for k in range(len(plans) - 1):
-        for a, b in zip(plans[k].robots, plans[k + 1].robots):
-            path = transit_path(space, tuple(a.waypoints[0]), tuple(b.waypoints[0]))
-            out.append(Transit(a.id, k, k + 1, np.asarray(path, dtype=float)))
-    return out
 
 
 # --------------------------------------------------------------------------- facade
@@ -503,7 +432,8 @@ def plan_schedule(world: Map, shapes: Sequence[str], sensing: Sensing,
         return _job(world, region, shapes, sensing, weights, clearance, sep,
                     replace(inner, seed=options.seed + k), reach)
 
-    run = _runner(options.workers if schedule.method == "voronoi" else 1, scheduler)
+    run = phase_runner(_design_phase, options.workers if schedule.method == "voronoi" else 1,
+                       scheduler)
     first = make(world.free, 0)
     if first is None:
         from .design import check_fits  # noqa: PLC0415 - only to word the error
@@ -521,29 +451,89 @@ def plan_schedule(world: Map, shapes: Sequence[str], sensing: Sensing,
         best = _voronoi(world, schedule.phases, make, margin, run)
         tried.append({"phases": len(best), "tau": round(schedule_tau(best), 9)})
         return _finish(best, schedule, space, tried)
-    best = run([first])
-    tried.append({"phases": 1, "tau": round(schedule_tau(best), 9)})
-    n = 1
-    while schedule.phases is None and schedule_tau(best) < schedule.target_tau \
-            and n < schedule.max_phases:
-        n = _next_count(n, schedule_tau(best) if n == 1 else tau, schedule)
-        plans = _voronoi(world, n, make, margin, run)
-        tau = schedule_tau(plans)
-        tried.append({"phases": len(plans), "tau": round(tau, 9)})
-        if tau > schedule_tau(best) or tau >= schedule.target_tau:
-            best = plans
+    if schedule.phases is not None:
+        best = run([first])
+        tried.append({"phases": 1, "tau": round(schedule_tau(best), 9)})
+        return _finish(best, schedule, space, tried)
+    # Auto's single placement only sets the first count (target / τ₁), and a third of the
+    # budget does that (a lower τ₁ asks for more cells, never too few); it is designed at
+    # the full budget when one placement may be the answer.
+    full = options.maxiter if options.maxiter is not None else default_maxiter(sensing)
+    pilot = replace(first, options=replace(first.options, maxiter=max(1, full // 3)))
+    best = run([pilot])
+    tried.append({"phases": 1, "tau": round(schedule_tau(best), 9),
+                  "maxiter": pilot.options.maxiter})
+    if schedule_tau(best) >= schedule.target_tau or schedule.max_phases == 1:
+        single = run([first])
+        tried.append({"phases": 1, "tau": round(schedule_tau(single), 9)})
+        best = single if schedule_tau(single) >= schedule_tau(best) else best
+    best = _auto_count(world, best, schedule, make, margin, run, tried)
     return _finish(best, schedule, space, tried)
+
+
+def _auto_count(world: Map, single: list[Plan], schedule: ScheduleOptions,
+                make: Callable[[shapely.Geometry, int], _PhaseJob | None], margin: float,
+                run: Runner, tried: list[dict[str, Any]]) -> list[Plan]:
+    """Auto's count search after the single placement ``single`` (voronoi).
+
+    ⌈target / τ₁⌉ cells first (the phases ``--phases`` that count would design); then,
+    while the target is missed, the count :func:`_next_count` predicts, reached by
+    splitting the cells with most untriangulated area (:func:`_split_worst`), or by a fresh
+    partition when that would split every cell.  Appends each schedule tried to ``tried``;
+    returns the first that reaches the target, else the one with the highest τ_schedule.
+    """
+    best, target = single, schedule.target_tau
+    tau, done = schedule_tau(single), None
+    n, seeds = 1, _SPLIT_SEEDS
+    while tau < target and n < schedule.max_phases:
+        m = _next_count(n, tau, schedule)
+        if done is None or m - len(done) >= len(done):
+            cells = voronoi_cells(world, m, seed=0).cells
+            done = [(cells[k], p) for k, p in _design_cells(world, cells, make, margin, run,
+                                                           0, m == 1)]
+            step: dict[str, Any] = {}
+        else:
+            before = len(done)
+            done = _split_worst(world, done, m - before, make, margin, run, seeds)
+            seeds += 4 * (m - before)
+            step = {"split": m - before}
+            if len(done) <= before:
+                break  # no half kept the rules: more splits would not add phases
+        n, tau = len(done), schedule_tau([p for _, p in done])
+        tried.append({"phases": n, "tau": round(tau, 9), **step})
+        if tau > schedule_tau(best) or tau >= target:
+            best = [p for _, p in done]
+        n = max(n, m)
+    return best
 
 
 def _next_count(n: int, tau: float, schedule: ScheduleOptions) -> int:
     """The next phase count auto tries after ``n`` phases reached ``tau``.
 
-    The union of phases grows less than in proportion to their number (they overlap), so
-    ``n * target / tau`` phases is the fewest that could reach the target at the coverage
-    per phase seen so far; counts below it are skipped (for n = 1 this is target / τ₁, as no
-    placement triangulates more than the best single one).
+    After the single placement (n = 1), ``target / τ₁``: no placement triangulates more than
+    the best single one, so fewer phases cannot reach the target.  After a schedule of n
+    phases, the count that a coverage model predicts: if every phase triangulates the same
+    share of what the others leave, 1 − τ(m) = (1 − τ(n))^(m/n), so the target needs
+    m = n · ln(1 − target) / ln(1 − τ(n)) phases.  Phases of more, smaller cells overlap
+    more (each cell is grown by the margin), so the model does not predict too few the way
+    the proportional rule n · target / τ(n) did (on the cluttered site it stepped
+    14, 18, 23, 24 and never reached 0.9); at least n + 1, at most ``max_phases``.
+
+    Examples
+    --------
+    >>> o = ScheduleOptions(phases=None, target_tau=0.9, max_phases=40)
+    >>> _next_count(1, 0.067, o), _next_count(14, 0.71, o), _next_count(14, 0.95, o)
+    (14, 27, 15)
     """
-    want = math.ceil(n * schedule.target_tau / tau - 1e-9) if tau > 0 else n + 1
+    target = schedule.target_tau
+    if tau <= 0:
+        want = n + 1
+    elif n == 1:
+        want = math.ceil(target / tau - 1e-9)
+    elif tau >= 1.0 or target >= 1.0:
+        want = n + 1
+    else:
+        want = math.ceil(n * math.log1p(-target) / math.log1p(-tau) - 1e-9)
     return int(min(max(n + 1, want), schedule.max_phases))
 
 
