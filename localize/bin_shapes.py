@@ -53,6 +53,9 @@ class BinColumns:
     # mean reading is the mean of the model at each of its readings (:class:`Members`);
     # None for censored bins and when no bin has an extent.
     members: Members | None = None
+    # (K,) readings of each received bin when the lobe's error over the bin's known
+    # spread of angles is allowed for (its variance over the count); None otherwise.
+    lobe_count: np.ndarray | None = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -65,6 +68,9 @@ class Members:
     count: np.ndarray  # (K,) readings of each bin (int)
     reach2: np.ndarray  # (K,) squared distance within which the mean is taken, m²
     yaw_sigma: np.ndarray  # (K,) heading jitter of the bin's robot, rad
+    # (K,) how well a reading's position is known near the emitter: the larger of the
+    # robot's pose jitter and the model's floor (ModelOptions.position_floor_m), m.
+    pos_sigma: np.ndarray
     x: np.ndarray  # (R,) every reading's logged position and boresight
     y: np.ndarray
     cb: np.ndarray
@@ -138,36 +144,42 @@ def shape_var(b: BinColumns, px: np.ndarray, py: np.ndarray
                 varies = True
             var += spread if b.every_directional else np.where(b.directional, spread, 0.0)
     if near is not None and near[0].size:
-        # The distance loss of the near pairs, the mean over the bin's readings in place
-        # of the value at the mean pose (the lobe stays the bin's averaged one).
+        # Near pairs: the mean over the bin's readings in place of the value at the mean
+        # pose, and the variance of that mean from the position floor and the near field
+        # in place of the mean pose's (the point-free part, noise and shadowing, stays).
         shape[near], extra = _members_mean(b, px, py, near)
-        if np.any(extra > 0.0):
-            if not varies:
-                var = var.copy()
-                varies = True
-            var[near] += extra
+        if not varies:
+            var = var.copy()
+            varies = True
+        var[near] = b.var0[near[1]] + extra
     return shape, var, varies
 
 
-#: The nearest a reading is taken to come to the emitter in the free-space bound of the
-#: near field (:func:`_members_mean`), metres.
+#: The nearest a reading is taken to come to the emitter when its position is known
+#: exactly (no floor, no jitter), metres.
 NEAR_FLOOR_M = 1e-3
 
 
 def _members_mean(b: BinColumns, px: np.ndarray, py: np.ndarray,
                   near: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-    """The mean reading without its level of the pairs ``near`` (points, bins), and the
-    variance the near field adds to it.
+    """The mean reading without its level of the pairs ``near`` (points, bins), and its
+    variance beyond the receiver noise and the shadowing.
 
     The mean in dB of the model at each of the bin's readings: the clamped distance
-    loss and the lobe at the reading's own boresight and line of sight (spread by the
-    heading jitter alone: the turn and the swing are in the readings' poses).  Within
-    ``min_distance_m`` the model does not know the distance loss: an emitter at an
-    antenna's height gives the clamp, one level with the receivers gains up to the
-    free-space ``−20·log10 d`` (``d`` down to :data:`NEAR_FLOOR_M`).  That excess ``Δ``
-    (the bin's mean) is allowed for as a variance, ``Δ²/3`` (the second moment of a
-    uniform law on ``[0, Δ]``), not in the mean: a mean that followed free space down
-    to millimetres made modes millimetres wide that missed the emitter."""
+    loss and the lobe at the reading's own boresight and line of sight.  Each reading's
+    position is known to ``σ_p`` (:attr:`Members.pos_sigma`: the pose jitter, at least
+    the model's floor): its line of sight to a point ``d`` away is known to
+    ``σ_p/max(d, σ_p)`` radians beside the heading jitter, so the lobe is averaged over
+    that spread (and adds its variance), and its distance loss to
+    ``20/ln10·σ_p/max(d, d_min)`` dB.  Without the floor, readings a few centimetres
+    from the point swung the lobe by degrees per millimetre and made modes a millimetre
+    wide that missed the emitter by centimetres.  Within ``min_distance_m`` the model
+    does not know the distance loss: an emitter at an antenna's height gives the clamp,
+    one level with the receivers gains up to the free-space ``−20·log10 d`` (``d`` down
+    to ``σ_p``).  That excess ``Δ`` (the bin's mean) is allowed for as a variance,
+    ``Δ²/3`` (the second moment of a uniform law on ``[0, Δ]``), not in the mean.  The
+    readings' variances are averaged, not divided by their count: a position error is
+    shared by neighbouring readings."""
     m = b.members
     i, k = near
     n = m.count[k]
@@ -177,18 +189,29 @@ def _members_mean(b: BinColumns, px: np.ndarray, py: np.ndarray,
     ex = px[i[pair], 0] - m.x[at]
     ey = py[i[pair], 0] - m.y[at]
     d2 = ex * ex + ey * ey
+    s2 = m.pos_sigma[k][pair] ** 2
+    reach = np.maximum(d2, np.maximum(s2, NEAR_FLOOR_M ** 2))
     clamped = np.log(np.maximum(d2, b.min_d2))
-    excess = clamped - np.log(np.maximum(d2, NEAR_FLOOR_M ** 2))
+    excess = clamped - np.log(reach)
     val = clamped * (-0.5 * _DB20)
+    var = (_DB20 * _DB20) * s2 / np.maximum(d2, b.min_d2)
     if b.directional is not None:
         cb, sb = m.cb[at], m.sb[at]
         theta = np.arctan2(ey * cb - ex * sb, ex * cb + ey * sb)
-        mean_t, _ = stepped_pattern(b.gain_dbi, b.floor_db)
+        mean_t, var_t = stepped_pattern(b.gain_dbi, b.floor_db)
         j0, wt = theta_index(theta)
-        gain = lookup(mean_t, sigma_row(m.yaw_sigma[k][pair]), j0, wt)
-        val += gain if b.every_directional else np.where(b.directional[k][pair], gain, 0.0)
+        row = sigma_row(np.sqrt(m.yaw_sigma[k][pair] ** 2 + s2 / reach))
+        gain = lookup(mean_t, row, j0, wt)
+        spread = lookup(var_t, row, j0, wt)
+        if not b.every_directional:
+            on = b.directional[k][pair]
+            gain, spread = np.where(on, gain, 0.0), np.where(on, spread, 0.0)
+        val += gain
+        var += spread
     gap = np.bincount(pair, weights=excess * (0.5 * _DB20), minlength=i.size) / n
-    return np.bincount(pair, weights=val, minlength=i.size) / n, gap * gap / 3.0
+    extra = np.bincount(pair, weights=var, minlength=i.size) / n
+    extra += gap * gap / 3.0
+    return np.bincount(pair, weights=val, minlength=i.size) / n, extra
 
 
 def _lobe(b: BinColumns, dx: np.ndarray, dy: np.ndarray, d2: np.ndarray
@@ -212,9 +235,18 @@ def _lobe(b: BinColumns, dx: np.ndarray, dy: np.ndarray, d2: np.ndarray
     np.sqrt(swing, out=swing)
     mean_t, var_t = stepped_pattern(b.gain_dbi, b.floor_db)
     j0, wt = theta_index(theta)
-    gain = lookup(mean_t, sigma_row(swing), j0, wt)
+    row = sigma_row(swing)
+    gain = lookup(mean_t, row, j0, wt)
+    spread = None
+    if b.lobe_count is not None:
+        # The mean over the spread stands for the mean of the bin's few readings at
+        # discrete angles: near a null (where the lobe's dB curve is far from linear)
+        # the two differ by dB, about the lobe's deviation over the spread over √count.
+        spread = lookup(var_t, row, j0, wt)
+        spread /= b.lobe_count
     if b.jitter_row is None:
-        return gain, None
+        return gain, spread
     # The jitter is random per reading; the turn and the swing are known, so only the
     # jitter spreads the bin's mean reading.
-    return gain, lookup(var_t, b.jitter_row, j0, wt)
+    jit = lookup(var_t, b.jitter_row, j0, wt)
+    return gain, jit if spread is None else jit + spread

@@ -97,6 +97,17 @@ class ModelOptions:
         Whether a received bin's mean reading near the emitter is the model's mean over
         the bin's extent (a straight segment, :func:`localize.bin_shapes.segment_extent`)
         rather than the model at the bin's mean pose.
+    position_floor_m
+        The least uncertainty of a reading's logged position near the emitter, metres,
+        >= 0 (the robot's measured pose jitter when larger): what the readings can
+        resolve, so that no credible region is sharper than it
+        (:func:`localize.bin_shapes.shape_var`).
+    lobe_error
+        Whether a directional bin's mean reading allows for the error of its lobe
+        model: the lobe averaged over a Gaussian spread of the bin's known angles
+        (turn, swing) stands for the mean of a few readings at discrete angles, which
+        near a null differs from it by dB; the lobe's variance over that spread, divided
+        by the bin's count, is added to the bin's variance.
     """
 
     noise_db: float = 0.5
@@ -109,6 +120,8 @@ class ModelOptions:
     bin_length_m: float = 0.3
     bin_angle_rad: float = math.radians(3.0)
     bin_extent: bool = True
+    position_floor_m: float = 0.01
+    lobe_error: bool = True
 
     def __post_init__(self) -> None:
         o = "ModelOptions"
@@ -116,7 +129,8 @@ class ModelOptions:
                                   ("shadowing_corr_m", 0.0, True), ("gain_dbi", 0.0, True),
                                   ("min_distance_m", 0.0, True),
                                   ("pattern_floor_db", 0.0, True), ("bin_length_m", 0.0, True),
-                                  ("bin_angle_rad", 0.0, True)):
+                                  ("bin_angle_rad", 0.0, True),
+                                  ("position_floor_m", 0.0, False)):
             object.__setattr__(self, name, real_number(o, name, getattr(self, name),
                                                        low=low, strict=strict))
 
@@ -415,7 +429,8 @@ def _bins(r: Readings, sel: slice | np.ndarray, averaged: bool) -> BinColumns:
                       r.spread[sel, 1],
                       r.spread[sel, 2], yaw2 + r.turn_var[sel], jitter_row,
                       opt.min_distance_m ** 2, float(opt.gain_dbi), float(opt.pattern_floor_db),
-                      _members(r, sel) if averaged and opt.bin_extent else None)
+                      _members(r, sel) if averaged and opt.bin_extent else None,
+                      r.count[sel] if averaged and opt.lobe_error else None)
 
 
 def _members(r: Readings, sel: slice | np.ndarray) -> Members | None:
@@ -428,6 +443,7 @@ def _members(r: Readings, sel: slice | np.ndarray) -> Members | None:
     if r.member_xy is None:
         return None
     return Members(r.member_start[sel], r.count[sel].astype(np.intp), reach, r.yaw_sigma[sel],
+                   np.maximum(r.pose_sigma[sel], r.options.position_floor_m),
                    r.member_xy[:, 0], r.member_xy[:, 1], np.cos(r.member_b),
                    np.sin(r.member_b))
 
