@@ -13,7 +13,8 @@ import pytest
 from shapely.geometry import box
 
 from localize.posterior import posterior
-from localize.readings_model import ModelOptions, bin_readings, log_likelihood
+from localize.readings_model import (ModelOptions, bin_readings, log_likelihood,
+                                     shape_and_variance)
 from test_readings_model import l_path, make_log, robot_columns, square_path
 
 EMITTER = (1.0, 2.01)  # 1 cm beside the square's north edge (y = 2)
@@ -61,3 +62,44 @@ def test_far_from_every_bin_the_mean_pose_model_is_unchanged(straddled):
     far = np.array([[0.25, 0.0], [0.0, 0.2], [0.4, -0.2]])  # > 1.5 m from every path
     diff = log_likelihood(r_new, far) - log_likelihood(r_old, far)
     np.testing.assert_allclose(diff, diff[0], atol=1e-9)
+
+
+# --- the position floor ----------------------------------------------------------------
+
+FLOOR_M = ModelOptions().position_floor_m
+
+
+def _directional_log(emitter):
+    return make_log(robot_columns(square_path((0.0, 0.0), 4.0), emitter, directional=True,
+                                  sensitivity=None))
+
+
+def test_the_floor_keeps_a_near_bin_from_swinging_with_millimetres():
+    # Readings 13-17 cm from a point 3 mm beside their path: without the floor the lobe
+    # at each reading's line of sight moves the bin's mean by up to 17 dB over 2 mm.
+    emitter = np.array([0.97, 2.003])
+    log = _directional_log(emitter)
+    pts = emitter + np.array([[0.0, 0.0], [0.0, 0.002], [0.0, -0.002], [0.002, 0.0],
+                              [-0.002, 0.0]])
+    spans = {}
+    for floor in (0.0, FLOOR_M):
+        r = bin_readings(log, ModelOptions(gain_dbi=8.0, position_floor_m=floor))
+        near = np.argsort(np.hypot(*(r.xy - emitter).T))[:4]
+        shape, var = shape_and_variance(r, pts, near)
+        spans[floor] = float(np.ptp(shape, axis=0).max())
+        if floor > 0.0:
+            # The distance loss of a reading known to σ_p, at the clamp.
+            assert np.all(var >= (20.0 / np.log(10.0) * floor / 0.3) ** 2)  # dB²
+    assert spans[FLOOR_M] < 1.5  # dB
+    assert spans[0.0] > 4.0  # dB: the mechanism's counterpart
+
+
+def test_a_noise_free_bin_on_the_emitter_gives_a_region_the_floor_can_resolve():
+    # A directional reading taken on the emitter itself, noise-free: the region holds
+    # the emitter and is no smaller than the floor's disc.  (A regression guard: without
+    # the floor this log's residual check calls for shadowing and the region is wider
+    # still; the test above is the one that fails without the floor.)
+    emitter = (1.0, 2.0)
+    post = posterior(_directional_log(emitter), WORLD, options=ModelOptions(gain_dbi=8.0))
+    assert post.holds(*emitter)
+    assert post.region_area_m2 >= np.pi * FLOOR_M ** 2  # m²
