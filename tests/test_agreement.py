@@ -11,7 +11,7 @@ import shapely
 
 from geometry import Patrol
 from localize import Estimate, RssLog
-from localize.agreement import agree, ellipse_scale, posterior_covariance
+from localize.agreement import AGREE_TOLERANCE_M, agree, ellipse_scale, posterior_covariance
 from localize.posterior import posterior
 from localize.uncertainty import CHI2_2_95, summaries
 
@@ -59,6 +59,18 @@ def test_a_fix_whose_ellipse_reaches_the_region_is_kept():
     est = fix(x, y, rotated(0.25, 0.01, 0.0))
     assert 0.0 < gap < est.ellipse95["a_m"]
     assert agree(est, POST).success is True
+
+
+def test_a_tight_fix_within_the_tolerance_of_the_region_is_kept_beyond_it_demoted():
+    # A 95 % ellipse of about 2.5 cm, 10 cm and 60 cm beside the region.
+    cov = rotated(1e-4, 1e-4, 0.0)
+    for step, kept in ((0.1, True), (0.6, False)):
+        x, y = POST.x + step + math.sqrt(POST.region_area_m2), POST.y
+        gap = POST.region.distance(shapely.Point(x, y))
+        est = fix(x, y, cov)
+        assert est.ellipse95["a_m"] < gap
+        assert (gap <= AGREE_TOLERANCE_M) is kept
+        assert agree(est, POST).success is kept
 
 
 def held(post, about, cov, sub=8):
