@@ -13,6 +13,7 @@ regions); then the issue's ratios.
     python benchmarks/bench_localize.py benchmarks/plans/*.yaml [--trials 100] [--seed 0]
         [--shadowing 0] [--dropout 0] [--pose-noise 0] [--heading-noise 0] [--sensitivity -30]
         [--assume-shadowing 0] [--assume-shadowing-corr 5]   # what the robust fits expect
+        [--from-plan K]   # only the plans from the K-th on, with their logs of the full list
 """
 
 from __future__ import annotations
@@ -61,6 +62,9 @@ def main() -> None:
     ap.add_argument("plans", nargs="+")
     ap.add_argument("--trials", type=int, default=100)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--from-plan", type=int, default=0, metavar="K",
+                    help="run the plans from the K-th on (0-based), with the logs they have "
+                         "in the full list: a long run split over processes")
     add_condition_flags(ap)
     args = ap.parse_args()
     options = sim_options(args)
@@ -71,6 +75,8 @@ def main() -> None:
     summary = []
     t_start = time.perf_counter()
     for k, folder in enumerate(args.plans):
+        if k < args.from_plan:
+            continue
         given = Path(folder)
         plan = load_plan(given / "plan.yaml" if given.is_dir() else given)
         rng = np.random.default_rng([args.seed, k])
