@@ -61,11 +61,15 @@ def _ref_shape_and_variance(r: Readings, pts, sel, averaged=True):
         ft = np.abs(theta) * ((TABLE_THETA // 2) / np.pi)
         j0 = np.minimum(ft.astype(np.int64), TABLE_THETA // 2 - 1)
         wt = ft - j0
-        gain = _ref_lookup(mean_t, np.sqrt(yaw ** 2 + r.turn_var[sel] + swing), j0, wt)
+        spread_all = np.sqrt(yaw ** 2 + r.turn_var[sel] + swing)
+        gain = _ref_lookup(mean_t, spread_all, j0, wt)
         shape = shape + np.where(directional, gain, 0.0)
         if np.any(yaw > 0):
             spread = _ref_lookup(var_t, np.broadcast_to(yaw, theta.shape), j0, wt)
             var = var + np.where(directional, spread, 0.0)
+        if averaged and opt.lobe_error:  # the lobe's error over the bin's spread
+            var = var + np.where(directional, _ref_lookup(var_t, spread_all, j0, wt) / count,
+                                 0.0)
     if averaged and opt.bin_extent:
         shape, var = _ref_near(r, pts, np.arange(len(r))[sel], shape, var)
     return shape, var
@@ -73,12 +77,14 @@ def _ref_shape_and_variance(r: Readings, pts, sel, averaged=True):
 
 def _ref_near(r: Readings, pts, bins, shape, var):
     """The near bins' mean over their readings, one bin at a time: the model at each
-    reading (clamped distance loss, the lobe at the reading's boresight under the heading
-    jitter alone), its mean, and the second moment of a uniform law over the free-space
-    excess (down to 1 mm) as a variance."""
+    reading (clamped distance loss, the lobe at the reading's boresight spread by the
+    heading jitter and the position floor's σ_p/max(d, σ_p)), its mean; as the variance,
+    the point-free one plus the mean of the readings' floor variances (distance loss and
+    lobe) plus the second moment of a uniform law over the free-space excess (down to
+    σ_p)."""
     opt = r.options
     shape, var = shape.copy(), np.array(var, dtype=float)
-    mean_t, _ = smoothed_pattern(float(opt.gain_dbi), float(opt.pattern_floor_db))
+    mean_t, var_t = smoothed_pattern(float(opt.gain_dbi), float(opt.pattern_floor_db))
     for col, k in enumerate(bins):
         sxx, syy, sxy = r.spread[k]
         lam = 0.5 * (sxx + syy) + math.hypot(0.5 * (sxx - syy), sxy)
@@ -92,17 +98,23 @@ def _ref_near(r: Readings, pts, bins, shape, var):
         ex = pts[rows, None, 0] - q[None, :, 0]
         ey = pts[rows, None, 1] - q[None, :, 1]
         d2 = ex * ex + ey * ey
-        free = -0.5 * _DB20 * np.log(np.maximum(d2, 1e-6))
+        s2 = max(r.pose_sigma[k], opt.position_floor_m) ** 2
+        near2 = np.maximum(d2, max(s2, 1e-6))
+        free = -0.5 * _DB20 * np.log(near2)
         clamped = -0.5 * _DB20 * np.log(np.maximum(d2, opt.min_distance_m ** 2))
         val = clamped
+        v = _DB20 ** 2 * s2 / np.maximum(d2, opt.min_distance_m ** 2)
         if r.directional[k]:
             theta = np.arctan2(ey * np.cos(b) - ex * np.sin(b),
                                ex * np.cos(b) + ey * np.sin(b))
             ft = np.abs(theta) * ((TABLE_THETA // 2) / np.pi)
             j0 = np.minimum(ft.astype(np.int64), TABLE_THETA // 2 - 1)
-            val = val + _ref_lookup(mean_t, np.full(theta.shape, r.yaw_sigma[k]), j0, ft - j0)
+            sig = np.sqrt(r.yaw_sigma[k] ** 2 + s2 / near2)
+            val = val + _ref_lookup(mean_t, sig, j0, ft - j0)
+            v = v + _ref_lookup(var_t, sig, j0, ft - j0)
         shape[rows, col] = val.mean(axis=1)
-        var[rows, col] += (clamped - free).mean(axis=1) ** 2 / 3.0
+        var0 = r.noise[k] ** 2 / r.count[k] + opt.shadowing_db ** 2
+        var[rows, col] = var0 + v.mean(axis=1) + (clamped - free).mean(axis=1) ** 2 / 3.0
     return shape, var
 
 
