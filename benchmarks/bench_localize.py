@@ -106,7 +106,8 @@ def main() -> None:
             print(f"| {name} | {est_name} | {succ:.0f} % | {mean:.2f} m | {med:.2f} m | "
                   f"{lt2:.0f} % | {cover} | {region} |", flush=True)
             summary.append((name, est_name, succ, mean))
-    print(f"\n{(len(args.plans) - min(args.from_plan, len(args.plans))) * args.trials} trials in {time.perf_counter() - t_start:.0f} s")
+    ran = max(len(args.plans) - args.from_plan, 0) * args.trials
+    print(f"\n{ran} trials in {time.perf_counter() - t_start:.0f} s")
     print("\n| scenario | robust/paper mean error | success robust − paper (points) |")
     print("|---|---|---|")
     for name in dict.fromkeys(s[0] for s in summary):
