@@ -27,7 +27,8 @@ def posterior_covariance(post: Posterior, about: np.ndarray | None = None) -> np
     return cov + np.eye(2) * float(m @ (post.sizes ** 2)) / 12.0
 
 
-#: A fix this close to the credible region agrees with it whatever its ellipse, metres.
+#: How much farther than its 95 % ellipse's semi-major axis a fix may lie from the
+#: credible region and still agree with it, metres.
 AGREE_TOLERANCE_M = 0.25
 
 
@@ -42,16 +43,16 @@ def agree(estimate: Estimate, post: Posterior, *,
     post
         The posterior of the same readings (:func:`localize.posterior.posterior`).
     tolerance_m
-        A fix within this distance of the credible region is kept even when its
-        ellipse is smaller (metres, >= 0).
+        A fix is kept while its distance to the credible region is at most its 95 %
+        ellipse's semi-major axis plus this (metres, >= 0).
 
     Returns
     -------
     Estimate
         With ``region``, ``region_area_m2`` and ``posterior`` set.  A successful fix
         stays one only when its 95 % ellipse reaches the credible region (the two
-        statements of where the emitter is overlap) or it lies within ``tolerance_m``
-        of it; else ``success`` is False with the reason.  A kept fix reports the lines' covariance scaled (grown or shrunk) so
+        statements of where the emitter is overlap), ``tolerance_m`` allowed; else
+        ``success`` is False with the reason.  A kept fix reports the lines' covariance scaled (grown or shrunk) so
         that its 95 % ellipse about the fix holds 95 % of the posterior's mass
         (:func:`ellipse_scale`): the ellipse says what the posterior of all the readings
         says, in the shape of the lines' covariance.
@@ -59,11 +60,12 @@ def agree(estimate: Estimate, post: Posterior, *,
     Notes
     -----
     The tolerance: the rule is there for fixes metres off (weak lines on a rising
-    profile); a directional posterior resolved to millimetres put line fixes 3–16 cm
-    off outside it, fixes any user would call right (``docs/notes-localize.md``, "The
-    agreement's tolerance").  Growing only (the rule of sessions 5–7) reported the larger of two 95 % statements,
-    the lines' and the posterior's: it held the truth in 98–100 % of the protocol's fixes
-    where either alone held it in about 95 % (``docs/notes-localize.md``, "The ellipse
+    profile); a directional posterior resolved to millimetres put line fixes 3-48 cm off
+    outside it and beyond their ellipses, fixes a user would call right
+    (``docs/notes-localize.md``, "The agreement's tolerance").  Growing only (the rule
+    of sessions 5-7) reported the larger of two 95 % statements, the lines' and the
+    posterior's: it held the truth in 98-100 % of the protocol's fixes where either
+    alone held it in about 95 % (``docs/notes-localize.md``, "The ellipse
     of a kept fix").
     """
     out = replace(estimate, region=post.region, region_area_m2=post.region_area_m2,
@@ -71,7 +73,7 @@ def agree(estimate: Estimate, post: Posterior, *,
     if not estimate.success or estimate.x is None or estimate.covariance is None:
         return out
     reach = 0.0 if estimate.ellipse95 is None else float(estimate.ellipse95["a_m"])
-    reach = max(reach, float(tolerance_m))
+    reach += float(tolerance_m)
     gap = float(post.region.distance(shapely.Point(estimate.x, estimate.y)))
     if post.heard and gap > reach:
         return replace(out, success=False, reason=(

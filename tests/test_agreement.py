@@ -69,7 +69,7 @@ def test_a_tight_fix_within_the_tolerance_of_the_region_is_kept_beyond_it_demote
         gap = POST.region.distance(shapely.Point(x, y))
         est = fix(x, y, cov)
         assert est.ellipse95["a_m"] < gap
-        assert (gap <= AGREE_TOLERANCE_M) is kept
+        assert (gap <= est.ellipse95["a_m"] + AGREE_TOLERANCE_M) is kept
         assert agree(est, POST).success is kept
 
 
