@@ -19,7 +19,7 @@ import numpy as np
 
 from .lobe_table import lookup, sigma_row, stepped_pattern, theta_index
 
-__all__ = ["BinColumns", "shape_var"]
+__all__ = ["EXTENT_REACH", "BinColumns", "Members", "reach2", "shape_var"]
 
 _DB20 = 20.0 / math.log(10.0)
 
@@ -49,6 +49,54 @@ class BinColumns:
     min_d2: float  # the squared distance below which distances are clamped, m²
     gain_dbi: float
     floor_db: float
+    # Near a bin (within :data:`EXTENT_REACH` of its half length, :func:`reach2`) its
+    # mean reading is the mean of the model at each of its readings (:class:`Members`);
+    # None for censored bins and when no bin has an extent.
+    members: Members | None = None
+    # (K,) readings of each received bin when the lobe's error over the bin's known
+    # spread of angles is allowed for (its variance over the count); None otherwise.
+    lobe_count: np.ndarray | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class Members:
+    """The readings of a set of received bins, for the model's mean over each bin:
+    each bin's first reading and count in the flat arrays, its squared reach and heading
+    jitter, and every reading's position and boresight cosine and sine."""
+
+    start: np.ndarray  # (K,) index of each bin's first reading in the flat arrays
+    count: np.ndarray  # (K,) readings of each bin (int)
+    reach2: np.ndarray  # (K,) squared distance within which the mean is taken, m²
+    yaw_sigma: np.ndarray  # (K,) heading jitter of the bin's robot, rad
+    # (K,) how well a reading's position is known near the emitter: the larger of the
+    # robot's pose jitter and the model's floor (ModelOptions.position_floor_m), m.
+    pos_sigma: np.ndarray
+    x: np.ndarray  # (R,) every reading's logged position and boresight
+    y: np.ndarray
+    cb: np.ndarray
+    sb: np.ndarray
+
+
+#: Within this many half lengths of a bin's centre its mean reading is the mean of the
+#: model over its readings; beyond, the model at the mean pose is within about
+#: ``4.34/(3·EXTENT_REACH²)`` dB (0.015 dB) of it for distance loss alone.
+EXTENT_REACH = 10.0
+
+
+def reach2(sxx: np.ndarray, syy: np.ndarray, sxy: np.ndarray) -> np.ndarray:
+    """Squared reach of each bin: ``(EXTENT_REACH·a)²`` with ``a = √(3λ)`` the half
+    length of a straight bin whose readings are spread evenly along it (λ the major
+    variance of their scatter; a uniform law on ``[−a, a]`` has variance ``a²/3``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> [round(float(v), 4) for v in reach2(np.array([0.0075, 0.0]), np.array([0.0, 0.0]),
+    ...                                     np.array([0.0, 0.0]))]
+    [2.25, 0.0]
+    """
+    lam = np.maximum(0.5 * (sxx + syy) + np.hypot(0.5 * (sxx - syy), sxy), 0.0)
+    return 3.0 * lam * EXTENT_REACH ** 2
 
 
 def shape_var(b: BinColumns, px: np.ndarray, py: np.ndarray
@@ -74,6 +122,7 @@ def shape_var(b: BinColumns, px: np.ndarray, py: np.ndarray
     dy = py - b.y
     d2 = dx * dx
     d2 += dy * dy
+    near = None if b.members is None else np.nonzero(d2 < b.members.reach2)
     np.maximum(d2, b.min_d2, out=d2)
     shape = np.log(d2)
     shape *= -0.5 * _DB20
@@ -94,7 +143,75 @@ def shape_var(b: BinColumns, px: np.ndarray, py: np.ndarray
                 var = var.copy()
                 varies = True
             var += spread if b.every_directional else np.where(b.directional, spread, 0.0)
+    if near is not None and near[0].size:
+        # Near pairs: the mean over the bin's readings in place of the value at the mean
+        # pose, and the variance of that mean from the position floor and the near field
+        # in place of the mean pose's (the point-free part, noise and shadowing, stays).
+        shape[near], extra = _members_mean(b, px, py, near)
+        if not varies:
+            var = var.copy()
+            varies = True
+        var[near] = b.var0[near[1]] + extra
     return shape, var, varies
+
+
+#: The nearest a reading is taken to come to the emitter when its position is known
+#: exactly (no floor, no jitter), metres.
+NEAR_FLOOR_M = 1e-3
+
+
+def _members_mean(b: BinColumns, px: np.ndarray, py: np.ndarray,
+                  near: tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """The mean reading without its level of the pairs ``near`` (points, bins), and its
+    variance beyond the receiver noise and the shadowing.
+
+    The mean in dB of the model at each of the bin's readings: the clamped distance
+    loss and the lobe at the reading's own boresight and line of sight.  Each reading's
+    position is known to ``σ_p`` (:attr:`Members.pos_sigma`: the pose jitter, at least
+    the model's floor): its line of sight to a point ``d`` away is known to
+    ``σ_p/max(d, σ_p)`` radians beside the heading jitter, so the lobe is averaged over
+    that spread (and adds its variance), and its distance loss to
+    ``20/ln10·σ_p/max(d, d_min)`` dB.  Without the floor, readings a few centimetres
+    from the point swung the lobe by degrees per millimetre and made modes a millimetre
+    wide that missed the emitter by centimetres.  Within ``min_distance_m`` the model
+    does not know the distance loss: an emitter at an antenna's height gives the clamp,
+    one level with the receivers gains up to the free-space ``−20·log10 d`` (``d`` down
+    to ``σ_p``).  That excess ``Δ`` (the bin's mean) is allowed for as a variance,
+    ``Δ²/3`` (the second moment of a uniform law on ``[0, Δ]``), not in the mean.  The
+    readings' variances are averaged, not divided by their count: a position error is
+    shared by neighbouring readings."""
+    m = b.members
+    i, k = near
+    n = m.count[k]
+    pair = np.repeat(np.arange(i.size), n)
+    first = np.cumsum(n) - n
+    at = m.start[k][pair] + (np.arange(pair.size) - first[pair])
+    ex = px[i[pair], 0] - m.x[at]
+    ey = py[i[pair], 0] - m.y[at]
+    d2 = ex * ex + ey * ey
+    s2 = m.pos_sigma[k][pair] ** 2
+    reach = np.maximum(d2, np.maximum(s2, NEAR_FLOOR_M ** 2))
+    clamped = np.log(np.maximum(d2, b.min_d2))
+    excess = clamped - np.log(reach)
+    val = clamped * (-0.5 * _DB20)
+    var = (_DB20 * _DB20) * s2 / np.maximum(d2, b.min_d2)
+    if b.directional is not None:
+        cb, sb = m.cb[at], m.sb[at]
+        theta = np.arctan2(ey * cb - ex * sb, ex * cb + ey * sb)
+        mean_t, var_t = stepped_pattern(b.gain_dbi, b.floor_db)
+        j0, wt = theta_index(theta)
+        row = sigma_row(np.sqrt(m.yaw_sigma[k][pair] ** 2 + s2 / reach))
+        gain = lookup(mean_t, row, j0, wt)
+        spread = lookup(var_t, row, j0, wt)
+        if not b.every_directional:
+            on = b.directional[k][pair]
+            gain, spread = np.where(on, gain, 0.0), np.where(on, spread, 0.0)
+        val += gain
+        var += spread
+    gap = np.bincount(pair, weights=excess * (0.5 * _DB20), minlength=i.size) / n
+    extra = np.bincount(pair, weights=var, minlength=i.size) / n
+    extra += gap * gap / 3.0
+    return np.bincount(pair, weights=val, minlength=i.size) / n, extra
 
 
 def _lobe(b: BinColumns, dx: np.ndarray, dy: np.ndarray, d2: np.ndarray
@@ -112,13 +229,24 @@ def _lobe(b: BinColumns, dx: np.ndarray, dy: np.ndarray, d2: np.ndarray
     theta = np.arctan2(dy * b.cb - dx * b.sb, dx * b.cb + dy * b.sb)
     swing = dy * dy * b.sxx - 2.0 * dx * dy * b.sxy + dx * dx * b.syy
     swing /= d2 * d2
+    # A straight bin's scatter is singular; rounding can leave its form a hair below 0.
+    np.maximum(swing, 0.0, out=swing)
     swing += b.spread0
     np.sqrt(swing, out=swing)
     mean_t, var_t = stepped_pattern(b.gain_dbi, b.floor_db)
     j0, wt = theta_index(theta)
-    gain = lookup(mean_t, sigma_row(swing), j0, wt)
+    row = sigma_row(swing)
+    gain = lookup(mean_t, row, j0, wt)
+    spread = None
+    if b.lobe_count is not None:
+        # The mean over the spread stands for the mean of the bin's few readings at
+        # discrete angles: near a null (where the lobe's dB curve is far from linear)
+        # the two differ by dB, about the lobe's deviation over the spread over √count.
+        spread = lookup(var_t, row, j0, wt)
+        spread /= b.lobe_count
     if b.jitter_row is None:
-        return gain, None
+        return gain, spread
     # The jitter is random per reading; the turn and the swing are known, so only the
     # jitter spreads the bin's mean reading.
-    return gain, lookup(var_t, b.jitter_row, j0, wt)
+    jit = lookup(var_t, b.jitter_row, j0, wt)
+    return gain, jit if spread is None else jit + spread

@@ -31,8 +31,10 @@ import shapely
 from scipy.spatial import cKDTree
 
 from .logs import RssLog
+from .lobe_table import lookup, sigma_row, stepped_pattern, theta_index
+from .log_scatter import MIN_NOISE_SAMPLES, scatter_noise
 from .readings_model import (ModelOptions, Readings, bin_readings, log_likelihood,
-                             shape_and_variance, with_shadowing)
+                             shape_and_variance, with_noise, with_shadowing)
 
 if TYPE_CHECKING:  # annotations only
     from shapely.geometry.base import BaseGeometry
@@ -50,6 +52,9 @@ _CLIMB_ROUNDS = 16
 _CLIMB_GAIN = 1e-3  # nats: smaller gains are a plateau, not a slope
 _CLIMB_STOP_M = 5e-3
 _ANCHOR_CELL_M = 0.02
+_DB20 = 20.0 / math.log(10.0)
+_N_STRONGEST = 2  # climbs from the strongest bins of each level
+_NEAR_STEP_M = 0.1  # their first step: the near field's scale, not the grid's
 _MAX_CELLS = 40_000  # a bound on memory and time, far above what a log needs
 
 
@@ -236,6 +241,18 @@ def _starts(centers: np.ndarray, sizes: np.ndarray, logp: np.ndarray) -> np.ndar
     return np.array(picked).reshape(-1, 2)
 
 
+def _strongest(readings: Readings, support: BaseGeometry) -> np.ndarray:
+    """The poses of the :data:`_N_STRONGEST` strongest received bins of each level
+    that lie in the support."""
+    out = []
+    for k in range(readings.n_levels):
+        idx = np.flatnonzero(readings.present & (readings.level == k))
+        top = idx[np.argsort(-readings.value[idx], kind="stable")[:_N_STRONGEST]]
+        out.append(readings.xy[top])
+    pts = np.concatenate(out) if out else np.zeros((0, 2))
+    return pts[shapely.contains_xy(support, pts[:, 0], pts[:, 1])]
+
+
 def _anchor_cells(centers: np.ndarray, sizes: np.ndarray, anchors: np.ndarray) -> np.ndarray:
     """Cells holding an anchor (a local maximum) that are still coarser than
     :data:`_ANCHOR_CELL_M`: a sharp mode must not hide between coarse cell centres."""
@@ -250,8 +267,13 @@ def _refine(readings: Readings, support: BaseGeometry, seeds: np.ndarray, *, cre
     grid, h, inside = _start_cells(support, n_cells)
     centers, sizes = grid[inside], np.full(int(inside.sum()), h)
     logp = log_likelihood(readings, centers)
-    climbed = _climb(readings, _starts(centers, sizes, logp), h / 2.0,
-                     support) if readings.heard else np.zeros((0, 2))
+    climbed = np.zeros((0, 2))
+    if readings.heard:
+        # Beside the densest first-grid cells, the strongest bins' poses: an emitter
+        # passed within centimetres makes a mode far narrower than any first cell.
+        climbed = np.concatenate([
+            _climb(readings, _starts(centers, sizes, logp), h / 2.0, support),
+            _climb(readings, _strongest(readings, support), _NEAR_STEP_M, support)])
     # Seeds (where the lines meet) mark modes too sharp for the first grid to see.
     anchors = np.concatenate([climbed, seeds]) if readings.heard else climbed
     # A first-grid cell whose centre is off the support but which holds an anchor.
@@ -276,6 +298,61 @@ def _refine(readings: Readings, support: BaseGeometry, seeds: np.ndarray, *, cre
         sizes = np.concatenate([sizes[keep], ksz])
         logp = np.concatenate([logp[keep], log_likelihood(readings, kids)])
     return centers, sizes, logp
+
+
+def _residual_noise(r: Readings, x: float, y: float) -> float | None:
+    """The receiver noise (dB) of the scatter of second differences of consecutive
+    readings' residuals from the model at ``(x, y)`` (the level drops out of them); None
+    when fewer than :data:`localize.log_scatter.MIN_NOISE_SAMPLES` triples are at hand.
+
+    Unlike the log's own measure (:func:`localize.log_scatter.log_noise`), the profile's
+    curvature is taken out: near the emitter, and where a directional lobe sweeps past
+    it, the readings' second differences are the model's, not the receiver's.  Triples
+    with a reading within ``min_distance_m`` of the point, where the model does not know
+    the loss, are left out."""
+    if r.member_v is None or r.member_xy.shape[0] < 3:
+        return None
+    opt = r.options
+    count = r.count.astype(np.intp)
+    directional = np.repeat(r.directional, count)
+    d2 = (r.member_xy[:, 0] - x) ** 2 + (r.member_xy[:, 1] - y) ** 2
+    shape = -0.5 * _DB20 * np.log(np.maximum(d2, opt.min_distance_m ** 2))
+    if directional.any():
+        dx, dy = x - r.member_xy[:, 0], y - r.member_xy[:, 1]
+        cb, sb = np.cos(r.member_b), np.sin(r.member_b)
+        j0, wt = theta_index(np.arctan2(dy * cb - dx * sb, dx * cb + dy * sb))
+        mean_t, _ = stepped_pattern(float(opt.gain_dbi), float(opt.pattern_floor_db))
+        gain = lookup(mean_t, sigma_row(np.repeat(r.yaw_sigma, count)), j0, wt)
+        shape = shape + np.where(directional, gain, 0.0)
+    res = r.member_v - shape
+    ok = (np.isfinite(res[2:]) & np.isfinite(res[1:-1]) & np.isfinite(res[:-2])
+          & ~r.member_first[1:-1] & ~r.member_first[2:])
+    far = d2 >= opt.min_distance_m ** 2
+    ok &= far[2:] & far[1:-1] & far[:-2]
+    d = (res[2:] - 2.0 * res[1:-1] + res[:-2])[ok]
+    if d.size < MIN_NOISE_SAMPLES:
+        return None
+    return scatter_noise(d)
+
+
+#: The residuals' noise replaces the log's when it is lower by more than this share.
+_CLEANER_SHARE = 0.1
+
+
+def _cleaner_noise(readings: Readings, x: float, y: float) -> float | None:
+    """The receiver noise the model's residuals at ``(x, y)`` show
+    (:func:`_residual_noise`) when it is more than
+    :data:`_CLEANER_SHARE` below the log's own measure, else None.  The log's measure
+    takes the profile's curvature near the emitter for noise (directional logs: 0.59 dB
+    median, 0.88 dB at the 90th percentile, for a simulated 0.5 dB); noise above it is
+    the residual check's to find.  Logs fused with different noises keep theirs."""
+    noise = readings.noise
+    if noise.size == 0 or np.ptp(noise) > 0.0:
+        return None
+    got = _residual_noise(readings, x, y)
+    if got is None or got >= (1.0 - _CLEANER_SHARE) * float(noise[0]):
+        return None
+    return got
 
 
 _MIN_CORRELATED_DB = 0.25  # below this, correlated residuals are taken as chance
@@ -380,6 +457,18 @@ def _rho(xy: np.ndarray, blk: slice, corr_m: float) -> np.ndarray:
     return np.exp(-d / corr_m)
 
 
+def _peak(readings: Readings, centers: np.ndarray, sizes: np.ndarray, logp: np.ndarray,
+          best: int, support: BaseGeometry) -> np.ndarray:
+    """The densest cell's centre climbed to the maximum within the cell's reach: a point
+    of the posterior, not of the grid (the residual check must look at a maximum: a
+    sharp mode's residuals a few millimetres off it read as shadowing)."""
+    top = centers[best]
+    peak = _climb(readings, top[None, :], float(sizes[best]) / 2.0, support)
+    if peak.size and log_likelihood(readings, peak)[0] >= logp[best]:
+        return peak[0]
+    return top
+
+
 def _region(centers: np.ndarray, sizes: np.ndarray, idx: np.ndarray, support: BaseGeometry
             ) -> BaseGeometry:
     half = sizes[idx] / 2.0
@@ -445,7 +534,16 @@ def posterior(logs: RssLog | Sequence[RssLog], world: Map | BaseGeometry | None 
     kw = dict(credible=credible, n_cells=n_cells, min_cells=min_cells, max_rounds=max_rounds)
     centers, sizes, logp = _refine(readings, support, seeds, **kw)
     best = int(np.argmax(logp))
-    better = _noise_check(readings, *centers[best]) if readings.heard else None
+    if readings.heard:
+        peak = _peak(readings, centers, sizes, logp, best, support)
+        cleaner = _cleaner_noise(readings, *peak)
+        if cleaner is not None:
+            readings = with_noise(readings, cleaner)
+            seeds = np.vstack([seeds, peak[None, :]])
+            centers, sizes, logp = _refine(readings, support, seeds, **kw)
+            best = int(np.argmax(logp))
+            peak = _peak(readings, centers, sizes, logp, best, support)
+    better = _noise_check(readings, *peak) if readings.heard else None
     if better is not None:
         readings = with_shadowing(readings, better.shadowing_db)
         # The first pass's maximum stays an anchor: the second pass must not lose a
@@ -457,13 +555,7 @@ def posterior(logs: RssLog | Sequence[RssLog], world: Map | BaseGeometry | None 
     idx = _credible(logp, mass, credible)
     # Heard nothing: every place explains the silence, the region is the whole support.
     region = _region(centers, sizes, idx, support) if readings.heard else support
-    top = centers[best]
-    if readings.heard:
-        # The densest cell's centre, climbed to the maximum within the cell's reach: a
-        # point of the posterior, not of the grid.
-        peak = _climb(readings, top[None, :], float(sizes[best]) / 2.0, support)
-        if peak.size and log_likelihood(readings, peak)[0] >= logp[best]:
-            top = peak[0]
+    top = _peak(readings, centers, sizes, logp, best, support) if readings.heard else centers[best]
     x, y = (float(v) for v in top)
     dist = np.hypot(centers[:, 0] - x, centers[:, 1] - y)
     order = np.argsort(dist, kind="stable")
