@@ -8,8 +8,10 @@ from _fast_cases import (ABS, OBSTACLES, PAPER, RAGGED, SPLIT, assert_matches, f
                          objective_for, random_candidates)
 
 from geometry import InputError, Sensing
+from objectives import PatrolObjective
 from objectives.fast import FastEvaluator
 from objectives.metrics import ETA_CONSTANT
+from planner.design import DEFAULT_WEIGHTS, separation_for
 
 @pytest.mark.parametrize("world", [PAPER, OBSTACLES, RAGGED], ids=["paper", "obstacles", "ragged"])
 def test_random_candidates_match_reference(world):
@@ -91,3 +93,27 @@ def test_r_tree_search_of_the_outline_equals_the_dense_box_test(world, monkeypat
     tree = FastEvaluator(obj).metrics(x)
     for key in ("alpha", "beta", "gamma", "tau"):
         np.testing.assert_allclose(tree[key], dense[key], rtol=0, atol=1e-12, err_msg=key)
+
+
+# A converged DE result (tri×4, paper map, default weights, clearance 0.5 m with the exact
+# rule), found by the exact refinement's benchmark: the rotations of robots 0/2 and 1/3
+# differ by π/6 to within 3e-9 rad, every edge lies within 1e-5 m of its upper bound, and
+# the fast evaluator reports τ 0.7775 where the reference has 0.6455 (γ likewise; α, β, δ,
+# η agree).  A random perturbation of 1e-6 removes the disagreement, shortening one edge
+# by 1 cm does not.  DE steers towards such points, since the error is in its favour.
+CONVERGED_TRI4 = np.array([
+    7.582604207881077, 8.490901192634446, 1.2857143976898382, 8.29876230071066,
+    27.608697064633713, -5.023029044718752, 1.044969398062344, 8.298752329346225,
+    16.255750222996745, 1.0979067786022247, 1.809313170876469, 8.298756236524902,
+    27.997532745919028, 7.858266410483033, 1.568568177689336, 8.29875971664589])
+
+
+@pytest.mark.xfail(strict=True, reason="open: the fast evaluator's T at a converged "
+                   "tri×4 DE point (τ 0.7775 against the reference's 0.6455)")
+def test_converged_tri4_point_matches_reference():
+    obj = PatrolObjective(PAPER, ("tri",) * 4, Sensing.default("omni"), DEFAULT_WEIGHTS,
+                          0.5, separation_for(0.5, None), "exact")
+    fast = FastEvaluator(obj)
+    got = fast.metrics(CONVERGED_TRI4)
+    ref = obj.metrics(CONVERGED_TRI4)
+    assert float(np.asarray(got["tau"]).ravel()[0]) == pytest.approx(ref.tau, abs=ABS)
