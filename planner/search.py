@@ -72,6 +72,9 @@ class SearchResult:
     seconds
         Wall time of the search, seconds (the workers' start included); depends on the
         machine and its load, so reproducible records leave it out.
+    population, population_energies
+        DE's last population, (S, dimension), and its values, (S,) (what a refinement
+        of several elites starts from); None when not known.
     """
 
     x: np.ndarray
@@ -82,6 +85,8 @@ class SearchResult:
     message: str
     reason: str = ""
     seconds: float = 0.0
+    population: np.ndarray | None = None
+    population_energies: np.ndarray | None = None
 
 
 Evaluator = Callable[[np.ndarray], "np.ndarray | float"]
@@ -299,7 +304,8 @@ def search_de(objective: PatrolObjective, *, seed: int = 0, maxiter: int = 100,
     message, reason = stop.outcome(res)
     return SearchResult(np.array(res.x), float(res.fun), int(res.nit), scorer.count,
                         stop.stopped_by != "callback", message, reason,
-                        time.perf_counter() - started)
+                        time.perf_counter() - started,
+                        np.array(res.population), np.array(res.population_energies))
 
 
 class _Scorer:

@@ -135,8 +135,14 @@ def _variable_scale(objective: PatrolObjective, start: np.ndarray) -> np.ndarray
 
 
 def solve(objective: PatrolObjective, x_start: np.ndarray, x: ca.MX, f: ca.MX,
-          f_fn: ca.Function, g: ca.MX, lbg: np.ndarray, max_iter: int) -> IpoptRun:
+          f_fn: ca.Function, g: ca.MX, lbg: np.ndarray, max_iter: int,
+          box: tuple[np.ndarray, np.ndarray] | None = None,
+          max_seconds: float | None = None) -> IpoptRun:
     """Minimise ``f(x)`` subject to ``g(x) >= lbg`` and the box, from ``x_start``.
+
+    ``box`` replaces the objective's own (rotations widened, :func:`_box`), e.g. with a
+    trust region around the start; ``max_seconds`` caps IPOPT's CPU time (for budgeted
+    comparisons only: it makes the result depend on the machine).
 
     Notes
     -----
@@ -145,7 +151,7 @@ def solve(objective: PatrolObjective, x_start: np.ndarray, x: ca.MX, f: ca.MX,
     the objective down on every step, so an iteration callback keeps the best feasible
     iterate; it and the final iterate are the candidates the caller scores exactly.
     """
-    lbx, ubx = _box(objective)
+    lbx, ubx = _box(objective) if box is None else box
     start = np.clip(x_start, lbx, ubx)
     scale = _variable_scale(objective, start)
     z = ca.MX.sym("z", objective.dimension)
@@ -161,6 +167,8 @@ def solve(objective: PatrolObjective, x_start: np.ndarray, x: ca.MX, f: ca.MX,
     opts = dict(_OPTIONS)
     opts["iteration_callback"] = recorder
     opts["ipopt.max_iter"] = int(max_iter)
+    if max_seconds is not None:
+        opts["ipopt.max_cpu_time"] = max(float(max_seconds), 1e-3)
     solver = ca.nlpsol("solver", "ipopt", {"x": z, "f": f_z, "g": g_z}, opts)
     fun_sur_start = float(f_fn(start))
     sol = solver(x0=start / scale, lbx=lbx / scale, ubx=ubx / scale, lbg=lbg, ubg=np.inf)
