@@ -51,6 +51,7 @@ def run_one(objective: PatrolObjective, budget: float, seed: int, refine: str,
         found = search_de(objective, seed=seed, maxiter=100000, popsize=64,
                           stall_generations=10**9, time_limit=de_budget)
     x, status = found.x, "not run"
+    f_de = objective.metrics(x).f
     if refine == "casadi":
         r = refine_casadi(objective, x, seed=seed)
         x, status = r.x, r.status
@@ -62,8 +63,8 @@ def run_one(objective: PatrolObjective, budget: float, seed: int, refine: str,
         x, status = r.x, r.status
     elapsed = now() - t0
     m = objective.metrics(x)
-    return {"f": m.f, "tau": m.tau, "seconds": elapsed, "generations": found.nit,
-            "status": status}
+    return {"f": m.f, "f_de": f_de, "tau": m.tau, "seconds": elapsed,
+            "generations": found.nit, "status": status}
 
 
 def main() -> None:
@@ -104,7 +105,8 @@ def main() -> None:
                 rows.append({"mode": mode, "budget_s": budget, "seed": seed,
                              "variant": variant, "reserve_s": round(keep, 2), **r})
                 print(f"  {mode} {budget:g}s seed {seed} {variant}: "
-                      f"f={r['f']:.4f} tau={r['tau']:.3f} ({r['seconds']:.1f} s, "
+                      f"f={r['f']:.4f} (DE {r['f_de']:.4f}) tau={r['tau']:.3f} "
+                      f"({r['seconds']:.1f} s, "
                       f"{r['generations']} generations)", file=sys.stderr, flush=True)
     if args.csv:
         with open(args.csv, "w", newline="") as fh:

@@ -109,7 +109,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--popsize", default="64", help="candidates per generation (default 64)")
     p.add_argument("--workers", default="1", help="processes scoring each generation")
     p.add_argument("--refine", default="casadi", choices=REFINEMENTS,
-                   help="local refinement after the global search (default casadi)")
+                   help="local refinement after the global search: casadi (IPOPT on a "
+                        "smooth surrogate, the default), exact (IPOPT on the exact f from "
+                        "DE's elites, omni only) or none")
     p.add_argument("--phases", default=None,
                    help="a schedule of N phases (placements of the whole swarm, patrolled in "
                         "turn), or auto: the fewest reaching --target-tau (plan.yaml version 2)")
@@ -213,6 +215,8 @@ def parse_args(argv: Sequence[str] | None = None) -> Arguments:
             raise InputError("--investigate", "", "a single placement (no --phases, "
                              "--target-tau, --max-phases, --phase-method, --laps, --speed "
                              "or --scheduler with it)", "schedule flags")
+        if a.refine == "exact":
+            raise InputError("--refine", "", "casadi or none with --investigate", "exact")
         target = load_target(a.investigate, world)
     # plan-routes records the search's wall time (search.seconds, docs/contracts.md).
     options = DesignOptions(seed=seed, maxiter=maxiter, popsize=popsize, workers=workers,

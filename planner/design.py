@@ -9,6 +9,7 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
+import numpy as np
 import shapely
 
 from geometry import InputError, Map, Sensing
@@ -57,8 +58,9 @@ def default_init(sensing: Sensing) -> str:
     return "latinhypercube" if sensing.antenna == "omni" else "feasible"
 
 
-#: The refinements :class:`DesignOptions` knows.
-REFINEMENTS = ("none", "casadi")
+#: The refinements :class:`DesignOptions` knows: none, IPOPT on a smooth surrogate of f
+#: (``casadi``, any sensing), IPOPT on the exact f from DE's elites (``exact``, omni).
+REFINEMENTS = ("none", "casadi", "exact")
 
 
 @dataclass(frozen=True)
@@ -78,10 +80,16 @@ class DesignOptions:
     workers
         Processes that score each generation; the plan does not depend on it.
     refine
-        ``"casadi"`` (polish the search result with IPOPT) or ``"none"``.
+        ``"casadi"`` (polish the search result with IPOPT on a smooth surrogate of f),
+        ``"exact"`` (IPOPT on the exact f, omni only:
+        :func:`~planner.refine.refine_exact`) or ``"none"``.
     refine_points, refine_maxiter
         Sobol points and IPOPT iterations of the casadi refinement (refine_casadi's
-        defaults); studies lower them to keep their tests cheap.
+        defaults); studies lower them to keep their tests cheap.  The exact refinement
+        uses ``refine_maxiter`` as its iterations per trust-box round.
+    refine_elites
+        Starts of the exact refinement: DE's best and up to this many minus one distinct
+        feasible members of its last population.
     record_seconds
         Whether the plan's ``search`` record carries ``seconds``, the search's wall time.
         Off by default: wall time is not reproducible, and the plans of studies (the
@@ -101,7 +109,7 @@ class DesignOptions:
     >>> DesignOptions(refine="x")
     Traceback (most recent call last):
     ...
-    geometry.errors.InputError: DesignOptions: refine: expected none or casadi, found 'x'
+    geometry.errors.InputError: DesignOptions: refine: expected none or casadi or exact, found 'x'
     """
 
     seed: int = 0
@@ -112,13 +120,14 @@ class DesignOptions:
     refine: str = "casadi"
     refine_points: int = 1500
     refine_maxiter: int = 60
+    refine_elites: int = 4
     record_seconds: bool = False
 
     def __post_init__(self) -> None:
         if self.refine not in REFINEMENTS:
             raise InputError("DesignOptions", "refine", " or ".join(REFINEMENTS),
                              describe(self.refine))
-        for name, low in (("refine_points", 1), ("refine_maxiter", 0)):
+        for name, low in (("refine_points", 1), ("refine_maxiter", 0), ("refine_elites", 1)):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < low:
                 raise InputError("DesignOptions", name, f"an integer >= {low}", describe(v))
@@ -254,9 +263,10 @@ def design(world: Map, shapes: Sequence[str], sensing: Sensing,
     over each robot's centroid, rotation and edge length.  Differential evolution
     (:func:`~planner.search.search_de`) searches the whole box; with
     ``options.refine == "casadi"`` a smooth local problem is solved from its result
-    (:func:`~planner.refine.refine_casadi`), and the refined plan is kept only if the
-    exact objective improves.  The same inputs and seed give the same plan, whatever
-    ``options.workers`` is.
+    (:func:`~planner.refine.refine_casadi`), with ``"exact"`` IPOPT descends the exact f
+    from DE's best and distinct elites (:func:`~planner.refine.refine_exact`, omni); the
+    refined plan is kept only if the exact objective improves.  The same inputs and seed
+    give the same plan, whatever ``options.workers`` is.
 
     Examples
     --------
@@ -269,6 +279,9 @@ def design(world: Map, shapes: Sequence[str], sensing: Sensing,
     >>> print(result.summary())  # doctest: +ELLIPSIS
     search: DE ran its 2 generations (24 candidates scored), exact f ...
     """
+    if options.refine == "exact" and sensing.antenna != "omni":
+        raise InputError("DesignOptions", "refine", "casadi or none with directional "
+                         "sensing (exact needs the fast evaluator, omni)", "exact")
     separation = separation_for(clearance, separation)
     objective = PatrolObjective(world, tuple(shapes), sensing, tuple(weights), clearance,
                                 separation, clearance_rule)
@@ -276,18 +289,9 @@ def design(world: Map, shapes: Sequence[str], sensing: Sensing,
     init = options.init if options.init is not None else default_init(sensing)
     found = search_de(objective, seed=options.seed, maxiter=maxiter, popsize=options.popsize,
                       workers=options.workers, init=init, callback=callback)
-    x = found.x
-    m_search = objective.metrics(x)
-    status, improved, m_final = "not run", False, m_search
-    if options.refine == "casadi":
-        from .refine import refine_casadi  # noqa: PLC0415 - casadi only when asked for
-
-        refined = refine_casadi(objective, x, seed=options.seed, n_points=options.refine_points,
-                                max_iter=options.refine_maxiter)
-        status, improved = refined.status, bool(refined.improved)
-        if improved:
-            x = refined.x
-            m_final = objective.metrics(x)
+    m_search = objective.metrics(found.x)
+    x, status, improved = _refine(objective, found, options)
+    m_final = objective.metrics(x) if improved else m_search
     if not (m_final.f <= m_search.f):
         raise RuntimeError("refinement returned a worse exact objective")
     record = search_record(options, maxiter, init, found, m_search.f)
@@ -297,14 +301,34 @@ def design(world: Map, shapes: Sequence[str], sensing: Sensing,
                                     objective.decode(found.x), seed=options.seed,
                                     search=record, constraints=rules)
     plan = search_plan
-    if options.refine == "casadi":
-        record = {**record, "method": "de+casadi", "refine_status": status,
+    if options.refine != "none":
+        budget = ({"refine_points": options.refine_points} if options.refine == "casadi"
+                  else {"refine_elites": options.refine_elites})
+        record = {**record, "method": f"de+{options.refine}", "refine_status": status,
                   "refine_improved": improved, "f_final": round(m_final.f, 9),
-                  "refine_points": options.refine_points,
-                  "refine_maxiter": options.refine_maxiter}
+                  **budget, "refine_maxiter": options.refine_maxiter}
         plan = Plan.from_patrols(world, sensing, weights, m_final, objective.decode(x),
                                  seed=options.seed, search=record, constraints=rules)
     return DesignResult(plan, found, m_search.f, m_final.f, status, improved, search_plan)
+
+
+def _refine(objective: PatrolObjective, found: SearchResult, options: DesignOptions
+            ) -> tuple[np.ndarray, str, bool]:
+    """The refinement step of :func:`design`: (x, IPOPT's status, improved)."""
+    if options.refine == "none":
+        return found.x, "not run", False
+    if options.refine == "exact":
+        from .refine import refine_exact  # noqa: PLC0415 - casadi only when asked for
+
+        ex = refine_exact(objective, found.x, population=found.population,
+                          population_energies=found.population_energies,
+                          elites=options.refine_elites, max_iter=options.refine_maxiter)
+        return (ex.x if ex.improved else found.x), ex.status, bool(ex.improved)
+    from .refine import refine_casadi  # noqa: PLC0415 - casadi only when asked for
+
+    refined = refine_casadi(objective, found.x, seed=options.seed,
+                            n_points=options.refine_points, max_iter=options.refine_maxiter)
+    return (refined.x if refined.improved else found.x), refined.status, bool(refined.improved)
 
 
 def search_record(options: DesignOptions, maxiter: int, init: str, found: SearchResult,

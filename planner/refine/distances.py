@@ -30,13 +30,16 @@ class DistanceConstraints:
     x
         The MX decision vector ``g`` is an expression of.
     x_start
-        The start: pairs farther apart there than the rule plus 4 m are left out, and a
-        row the start already breaks is bounded by its start value (never worse).
+        The start: pairs farther apart there than the rule plus ``reach`` are left out.
+    reach
+        Metres beyond the rule (the farthest the routes may move from ``x_start``).
 
     Attributes
     ----------
-    g, lbg
-        (n_g,) MX expression of ``x`` and its lower bounds.
+    g
+        (n_g,) MX expression of ``x``.
+    rules
+        (n_g,) the distance each row keeps, metres.
 
     Notes
     -----
@@ -44,12 +47,12 @@ class DistanceConstraints:
     of one of them, so it is the least of the vertex-to-segment distances both ways:
     route vertices to ∂M edges, ∂M vertices to route edges, and with a separation, each
     route's vertices to every other route's edges.  Each squared vertex-to-segment
-    distance is C¹.  The bound is ``(rule + 0.1 mm)²`` where the start meets it, else the
-    start's own value; the exact η of the result is checked by the caller anyway.
+    distance is C¹.  :meth:`bounds` gives ``(rule + 0.1 mm)²`` where a centre meets it,
+    else the centre's own value; the exact η of the result is checked by the caller.
     """
 
     def __init__(self, objective: PatrolObjective, xs: ca.SX, x: ca.MX,
-                 x_start: np.ndarray) -> None:
+                 x_start: np.ndarray, reach: float = _REACH) -> None:
         verts = _vertices(xs, objective)
         walls = _wall_segments(objective)
         rows: list[ca.SX] = []
@@ -61,7 +64,7 @@ class DistanceConstraints:
             for r, route in enumerate(routes):
                 ring = shapely.linearrings(route)
                 for a, b in walls:
-                    if shapely.distance(ring, shapely.linestrings([a, b])) > clearance + _REACH:
+                    if shapely.distance(ring, shapely.linestrings([a, b])) > clearance + reach:
                         continue
                     rows += [_segment_d2(px, py, (a[0], a[1]), (b[0], b[1]))
                              for px, py in verts[r]]
@@ -73,20 +76,26 @@ class DistanceConstraints:
             rings = [shapely.linearrings(route) for route in routes]
             for i in range(len(verts)):
                 for j in range(len(verts)):
-                    if i != j and shapely.distance(rings[i], rings[j]) <= sep + _REACH:
+                    if i != j and shapely.distance(rings[i], rings[j]) <= sep + reach:
                         pair = [_segment_d2(px, py, e0, e1) for px, py in verts[i]
                                 for e0, e1 in _edges(verts[j])]
                         rows += pair
                         rules += [sep] * len(pair)
+        self.rules = np.asarray(rules, dtype=float)
         if not rows:
+            self._fn = None
             self.g = ca.MX(0, 1)
-            self.lbg = np.zeros(0)
             return
-        fn = ca.Function("distances", [xs], [ca.vertcat(*rows)])
-        start = np.asarray(fn(x_start), dtype=float).ravel()
-        target = (np.asarray(rules) + _MARGIN) ** 2
-        self.g = fn(x)
-        self.lbg = np.minimum(target, start)
+        self._fn = ca.Function("distances", [xs], [ca.vertcat(*rows)])
+        self.g = self._fn(x)
+
+    def bounds(self, center: np.ndarray) -> np.ndarray:
+        """lbg for a solve around ``center``: ``(rule + 0.1 mm)²``, or the centre's own
+        value where it is lower (never worse than the centre)."""
+        if self._fn is None:
+            return np.zeros(0)
+        here = np.asarray(self._fn(center), dtype=float).ravel()
+        return np.minimum((self.rules + _MARGIN) ** 2, here)
 
 
 def _wall_segments(objective: PatrolObjective) -> list[tuple[np.ndarray, np.ndarray]]:

@@ -26,6 +26,13 @@ __all__ = ["ExactRefineResult", "refine_exact", "distinct_elites"]
 #: Two elites are distinct when some variable differs by more than this share of its box.
 DISTINCT = 0.02
 
+#: A refined f must be lower than the start's by more than this to be kept: below it, the
+#: difference is the areas' rounding, not a better plan.
+ROUNDING = 1e-10
+
+#: A trust-box round that lowers f by less than this is the last one.
+ROUND_GAIN = 1e-7
+
 
 @dataclass(frozen=True)
 class ExactRefineResult:
@@ -148,29 +155,37 @@ def _trust_box(objective: PatrolObjective, center: np.ndarray, radius: float
     return np.maximum(lbx, center - reach), np.minimum(ubx, center + reach)
 
 
-def _refine_one(objective: PatrolObjective, exact: ExactObjective, start: np.ndarray,
-                max_iter: int, rounds: int, radius: float, deadline: float | None
-                ) -> tuple[str, bool, int]:
+class _Problem:
+    """The pieces every solve of one refinement shares: f, the distance rows."""
+
+    def __init__(self, objective: PatrolObjective, exact: ExactObjective, x_start: np.ndarray,
+                 reach: float) -> None:
+        xs = ca.SX.sym("x", objective.dimension)
+        self.x = ca.MX.sym("x", objective.dimension)
+        self.con = DistanceConstraints(objective, xs, self.x, x_start, reach=reach)
+        self.f = exact.function(self.x)
+        self.f_fn = ca.Function("exact", [self.x], [self.f])
+
+
+def _refine_one(objective: PatrolObjective, exact: ExactObjective, problem: _Problem,
+                start: np.ndarray, max_iter: int, rounds: int, radius: float,
+                deadline: float | None) -> tuple[str, bool, int]:
     """IPOPT in a trust box around ``start``, re-centred on the best feasible point each
-    round while it improves; the best point is left in ``exact.best``.  Returns the last
-    status, success and the iterations."""
+    round while it improves by more than :data:`ROUND_GAIN`; the best point is left in
+    ``exact.best``.  Returns the last status, success and the iterations."""
     exact.reset(start)
     center, nit, status, success = np.array(start, dtype=float), 0, "not run", False
     for _ in range(rounds):
         left = None if deadline is None else deadline - time.process_time()
         if left is not None and left <= 0:
             break
-        xs = ca.SX.sym("x", objective.dimension)
-        x = ca.MX.sym("x", objective.dimension)
-        con = DistanceConstraints(objective, xs, x, center)
-        f = exact.function(x)
-        f_fn = ca.Function("exact", [x], [f])
         before = exact.best[1]
-        run = solve(objective, center, x, f, f_fn, con.g, con.lbg, max_iter,
+        run = solve(objective, center, problem.x, problem.f, problem.f_fn, problem.con.g,
+                    problem.con.bounds(center), max_iter,
                     box=_trust_box(objective, center, radius), max_seconds=left)
         nit += run.nit
         status, success = run.status, run.success
-        if not exact.best[1] < before - 1e-9:
+        if not exact.best[1] < before - ROUND_GAIN:
             break
         center = exact.best[0]
     return status, success, nit
@@ -214,9 +229,9 @@ def refine_exact(objective: PatrolObjective, x0: Sequence[float] | np.ndarray, *
     Returns
     -------
     ExactRefineResult
-        ``x`` is the refined vector of lowest exact f when that f is strictly lower than
-        at x0 and the plan is feasible (η = 0), else x0 itself; ``fun`` is never above
-        ``fun_start``.
+        ``x`` is the refined vector of lowest exact f when that f is lower than at x0 by
+        more than :data:`ROUNDING` and the plan is feasible (η = 0; from an infeasible x0,
+        η no higher), else x0 itself; ``fun`` is never above ``fun_start``.
 
     Raises
     ------
@@ -252,19 +267,21 @@ def refine_exact(objective: PatrolObjective, x0: Sequence[float] | np.ndarray, *
     exact = ExactObjective(objective, step=float(step))
     starts = distinct_elites(objective, x_start, population, population_energies,
                              int(elites))
+    # The distance rows cover every pair the rounds can bring within reach.
+    problem = _Problem(objective, exact, x_start, 4.0 + float(radius) * int(rounds))
     best_x, best_f = x_start, fun_start
     nit, status, success, ran = 0, "not run", False, 0
     for k, start in enumerate(starts):
         if deadline is not None and k > 0 and time.process_time() >= deadline:
             break
-        st, ok, n = _refine_one(objective, exact, start, int(max_iter), int(rounds),
+        st, ok, n = _refine_one(objective, exact, problem, start, int(max_iter), int(rounds),
                                 float(radius), deadline)
         nit, ran = nit + n, ran + 1
         if k == 0:
             status, success = st, ok
         c = _tidy(objective, exact.best[0])
         m = objective.metrics(c)
-        if m.f < best_f and (m.eta == 0 or m.eta <= eta_start):
+        if m.f < best_f - ROUNDING and (m.eta == 0 or m.eta <= eta_start):
             best_x, best_f, status, success = c, float(m.f), st, ok
     improved = best_f < fun_start
     if improved:
