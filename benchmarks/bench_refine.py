@@ -48,7 +48,8 @@ def objective_for(shapes: tuple[str, ...]) -> PatrolObjective:
 def converge(args: argparse.Namespace) -> None:
     store: dict[str, np.ndarray] = {}
     print(f"machine: {machine()}")
-    for c, shapes in enumerate(CONFIGS):
+    for c in (int(k) for k in args.configs.split(",")):
+        shapes = CONFIGS[c]
         obj = objective_for(shapes)
         for seed in range(args.seeds):
             t0 = time.process_time()
@@ -69,7 +70,9 @@ def converge(args: argparse.Namespace) -> None:
 def refine(args: argparse.Namespace) -> None:
     from planner.refine import refine_exact  # noqa: PLC0415 - the code under test
 
-    data = np.load(args.cache)
+    data: dict[str, np.ndarray] = {}
+    for path in args.cache.split(","):
+        data.update(dict(np.load(path)))
     rows = []
     print(f"machine: {machine()}")
     for c, shapes in enumerate(CONFIGS):
@@ -114,7 +117,10 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("step", choices=("converge", "refine"))
     ap.add_argument("--seeds", type=int, default=5)
-    ap.add_argument("--cache", default="de_converged.npz")
+    ap.add_argument("--cache", default="de_converged.npz",
+                    help="the store (refine: several, comma-separated)")
+    ap.add_argument("--configs", default="0,1,2,3",
+                    help="converge: which scenarios, by index into CONFIGS, in this order")
     ap.add_argument("--csv", default=None)
     ap.add_argument("--elites", type=int, default=4)
     ap.add_argument("--max-iter", type=int, default=30)

@@ -9,6 +9,7 @@ import casadi as ca
 import numpy as np
 
 from objectives import FastEvaluator, PatrolObjective
+from objectives.objective import VARIABLES_PER_ROBOT
 
 __all__ = ["ExactObjective"]
 
@@ -37,7 +38,8 @@ class ExactObjective:
         Candidates scored so far (gradients count 2·D + 1).
     best
         ``(x, f)`` of the feasible candidate (η = 0) of lowest f scored since the last
-        :meth:`reset`, f with η; the gradients' neighbours count too.
+        :meth:`reset`, f with η, inside the box (rotations aside); the gradients'
+        neighbours count too.
 
     Notes
     -----
@@ -59,6 +61,12 @@ class ExactObjective:
         self.evaluations = 0
         self._cache: dict[bytes, tuple[float, np.ndarray | None]] = {}
         self.best: tuple[np.ndarray, float] | None = None
+        # The box every variable but the rotations (which are periodic) must keep for a
+        # candidate to become :attr:`best`: gradient neighbours may step just outside it.
+        lo, hi = np.array(objective.bounds, dtype=float).T
+        rot = np.arange(self.dimension) % VARIABLES_PER_ROBOT == 2
+        self._lo = np.where(rot, -np.inf, lo)[:, None]
+        self._hi = np.where(rot, np.inf, hi)[:, None]
         self._jac = _Jacobian(self)
         self._fun = _Value(self)
         self.function = self._fun
@@ -76,7 +84,8 @@ class ExactObjective:
         """f − η of a population (D, S) -> (S,)."""
         self.evaluations += xs.shape[1]
         m = self.fast.metrics(xs)
-        ok = (m["eta"] == 0) & np.isfinite(m["f"])
+        ok = ((m["eta"] == 0) & np.isfinite(m["f"])
+              & np.all((xs >= self._lo) & (xs <= self._hi), axis=0))
         if ok.any():
             k = int(np.flatnonzero(ok)[np.argmin(m["f"][ok])])
             if self.best is None or m["f"][k] < self.best[1]:
