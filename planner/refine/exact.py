@@ -20,6 +20,7 @@ from .distances import DistanceConstraints
 from .exact_callback import DEFAULT_STEP, ExactObjective
 from .ipopt import _box, _variable_scale, solve
 from .polish import _tidy
+from .simplex import polish_simplex
 
 __all__ = ["ExactRefineResult", "refine_exact", "distinct_elites"]
 
@@ -195,8 +196,8 @@ def refine_exact(objective: PatrolObjective, x0: Sequence[float] | np.ndarray, *
                  population: np.ndarray | None = None,
                  population_energies: np.ndarray | None = None, elites: int = 4,
                  max_iter: int = 50, rounds: int = 8, radius: float = 2.0,
-                 step: float = DEFAULT_STEP, time_limit: float | None = None
-                 ) -> ExactRefineResult:
+                 step: float = DEFAULT_STEP, polish_fev: int = 3000,
+                 time_limit: float | None = None) -> ExactRefineResult:
     """Polish a DE result with IPOPT on the exact f, from it and from distinct elites.
 
     Parameters
@@ -221,8 +222,12 @@ def refine_exact(objective: PatrolObjective, x0: Sequence[float] | np.ndarray, *
         circumradius).
     step
         Relative step of the finite-difference gradient.
+    polish_fev
+        Candidates the derivative-free polish after IPOPT may score
+        (:func:`~planner.refine.simplex.polish_simplex`, scipy's adaptive Nelder-Mead
+        from the best point so far); 0: none.
     time_limit
-        CPU seconds at most (rounds and starts stop when it runs out).  For budgeted
+        CPU seconds at most (rounds, starts and the polish stop when it runs out).  For budgeted
         comparisons only: it makes the result depend on the machine, so plans meant to be
         reproducible leave it None.
 
@@ -245,9 +250,11 @@ def refine_exact(objective: PatrolObjective, x0: Sequence[float] | np.ndarray, *
     is a central difference.  The areas are piecewise smooth in the decision variables,
     so IPOPT (limited-memory Hessian, :func:`~planner.refine.ipopt.solve`) descends them
     directly, with the clearance and separation as exact distance constraints
-    (:class:`~planner.refine.distances.DistanceConstraints`) in place of η.  Every
-    candidate is scored by the reference objective at the end.  Deterministic (no random
-    draws), and silent.
+    (:class:`~planner.refine.distances.DistanceConstraints`) in place of η.  A
+    derivative-free polish follows (:func:`~planner.refine.simplex.polish_simplex`): at a
+    converged DE result f sits on creases of its area pieces, where the quasi-Newton steps
+    stop and a simplex still descends.  Every kept point is scored by the reference
+    objective.  Deterministic (no random draws), and silent.
 
     Examples
     --------
@@ -261,6 +268,8 @@ def refine_exact(objective: PatrolObjective, x0: Sequence[float] | np.ndarray, *
     """
     x_start = _check(objective, x0, elites, max_iter, step)
     _check_rounds(rounds, radius, time_limit)
+    if isinstance(polish_fev, bool) or not isinstance(polish_fev, Integral) or polish_fev < 0:
+        raise InputError("refine_exact", "polish_fev", "an integer >= 0", describe(polish_fev))
     deadline = None if time_limit is None else time.process_time() + float(time_limit)
     fun_start = float(objective(x_start))
     eta_start = objective.metrics(x_start).eta
@@ -283,13 +292,21 @@ def refine_exact(objective: PatrolObjective, x0: Sequence[float] | np.ndarray, *
         m = objective.metrics(c)
         if m.f < best_f - ROUNDING and (m.eta == 0 or m.eta <= eta_start):
             best_x, best_f, status, success = c, float(m.f), st, ok
+    ipopt_f = best_f
+    if polish_fev > 0 and (deadline is None or time.process_time() < deadline):
+        x_p, _, n_p = polish_simplex(objective, exact.fast, best_x, int(polish_fev), deadline)
+        exact.evaluations += n_p
+        c = _tidy(objective, x_p)
+        m = objective.metrics(c)
+        if m.f < best_f - ROUNDING and (m.eta == 0 or m.eta <= eta_start):
+            best_x, best_f = c, float(m.f)
     improved = best_f < fun_start
     if improved:
-        message = (f"IPOPT on the exact f from {ran} start(s): {fun_start:.6g} -> "
-                   f"{best_f:.6g}, refined point kept")
+        message = (f"IPOPT on the exact f from {ran} start(s) ({status}): {fun_start:.6g} -> "
+                   f"{ipopt_f:.6g}, then Nelder-Mead -> {best_f:.6g}; refined point kept")
     else:
-        message = (f"IPOPT on the exact f from {ran} start(s) ({status}): no lower "
-                   "feasible f, start kept")
+        message = (f"IPOPT on the exact f from {ran} start(s) ({status}), then Nelder-Mead: "
+                   "no lower feasible f, start kept")
     return ExactRefineResult(x=best_x, fun=best_f, fun_start=fun_start,
                              improved=bool(improved), success=success, status=status,
                              message=message, nit=nit, nfev=exact.evaluations,
