@@ -90,6 +90,8 @@ class DesignOptions:
     refine_elites
         Starts of the exact refinement: DE's best and up to this many minus one distinct
         feasible members of its last population.
+    refine_polish
+        Candidates the exact refinement's Nelder-Mead polish may score (0: none).
     record_seconds
         Whether the plan's ``search`` record carries ``seconds``, the search's wall time.
         Off by default: wall time is not reproducible, and the plans of studies (the
@@ -121,13 +123,15 @@ class DesignOptions:
     refine_points: int = 1500
     refine_maxiter: int = 60
     refine_elites: int = 4
+    refine_polish: int = 3000
     record_seconds: bool = False
 
     def __post_init__(self) -> None:
         if self.refine not in REFINEMENTS:
             raise InputError("DesignOptions", "refine", " or ".join(REFINEMENTS),
                              describe(self.refine))
-        for name, low in (("refine_points", 1), ("refine_maxiter", 0), ("refine_elites", 1)):
+        for name, low in (("refine_points", 1), ("refine_maxiter", 0), ("refine_elites", 1),
+                          ("refine_polish", 0)):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int) or v < low:
                 raise InputError("DesignOptions", name, f"an integer >= {low}", describe(v))
@@ -303,7 +307,8 @@ def design(world: Map, shapes: Sequence[str], sensing: Sensing,
     plan = search_plan
     if options.refine != "none":
         budget = ({"refine_points": options.refine_points} if options.refine == "casadi"
-                  else {"refine_elites": options.refine_elites})
+                  else {"refine_elites": options.refine_elites,
+                        "refine_polish": options.refine_polish})
         record = {**record, "method": f"de+{options.refine}", "refine_status": status,
                   "refine_improved": improved, "f_final": round(m_final.f, 9),
                   **budget, "refine_maxiter": options.refine_maxiter}
@@ -322,7 +327,8 @@ def _refine(objective: PatrolObjective, found: SearchResult, options: DesignOpti
 
         ex = refine_exact(objective, found.x, population=found.population,
                           population_energies=found.population_energies,
-                          elites=options.refine_elites, max_iter=options.refine_maxiter)
+                          elites=options.refine_elites, max_iter=options.refine_maxiter,
+                          polish_fev=options.refine_polish)
         return (ex.x if ex.improved else found.x), ex.status, bool(ex.improved)
     from .refine import refine_casadi  # noqa: PLC0415 - casadi only when asked for
 

@@ -48,7 +48,7 @@ def test_options_errors_name_the_class_and_keyword():
     with pytest.raises(InputError) as info:
         DesignOptions(refine="x")
     assert (info.value.source, info.value.field) == ("DesignOptions", "refine")
-    assert str(info.value) == "DesignOptions: refine: expected none or casadi, found 'x'"
+    assert str(info.value) == "DesignOptions: refine: expected none or casadi or exact, found 'x'"
 
 
 def test_summary_reads_as_what_happened():

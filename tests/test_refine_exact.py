@@ -22,7 +22,7 @@ ROOM_OBJECTIVE = PatrolObjective(ROOM, ("tri", "sq"), OMNI, (1.0, 1.0, 1.0, 1.0)
 # A feasible but poor design: both patrols far smaller than they may be.
 SMALL = ROOM_OBJECTIVE.encode([Patrol("tri", (6.0, 10.0), 0.3, 3.0),
                                Patrol("sq", (23.0, 10.0), 0.2, 3.0)])
-FAST = {"max_iter": 8, "rounds": 1}
+FAST = {"max_iter": 8, "rounds": 1, "polish_fev": 150}
 
 
 def test_improves_an_undersized_design_and_keeps_it_feasible():
@@ -76,7 +76,8 @@ def test_distinct_elites_skip_near_copies_and_infeasible_members():
 
 
 @pytest.mark.parametrize("kwargs", [{"elites": 0}, {"max_iter": -1}, {"rounds": 0},
-                                    {"radius": 0.0}, {"time_limit": -1.0}, {"step": 0.5}])
+                                    {"radius": 0.0}, {"time_limit": -1.0}, {"step": 0.5},
+                                    {"polish_fev": -1}])
 def test_bad_options_are_input_errors(kwargs):
     with pytest.raises(InputError, match="refine_exact"):
         refine_exact(ROOM_OBJECTIVE, SMALL, **kwargs)
@@ -99,6 +100,7 @@ def test_exact_refined_plan_is_byte_identical_whatever_workers():
     plans = [design(ROOM, ("tri", "sq"), OMNI, (1.0, 1.0, 1.0, 1.0),
                     options=DesignOptions(seed=1, maxiter=3, popsize=16, refine="exact",
                                           refine_maxiter=4, refine_elites=1,
+                                          refine_polish=100,
                                           workers=workers))
              for workers in (1, 2)]
     assert plans[0].plan.search["method"] == "de+exact"
