@@ -86,7 +86,8 @@ def refine(args: argparse.Namespace) -> None:
             r = refine_exact(obj, x, population=data[f"pop_{key}"],
                              population_energies=data[f"popf_{key}"],
                              elites=args.elites, max_iter=args.max_iter,
-                             rounds=args.rounds, radius=args.radius)
+                             rounds=args.rounds, radius=args.radius,
+                             polish_fev=args.polish_fev)
             cpu = time.process_time() - t0
             eta = obj.metrics(r.x).eta
             rows.append({"shapes": ",".join(shapes), "seed": seed, "f_de": r.fun_start,
@@ -123,9 +124,10 @@ def main() -> None:
                     help="converge: which scenarios, by index into CONFIGS, in this order")
     ap.add_argument("--csv", default=None)
     ap.add_argument("--elites", type=int, default=4)
-    ap.add_argument("--max-iter", type=int, default=30)
-    ap.add_argument("--rounds", type=int, default=4)
-    ap.add_argument("--radius", type=float, default=1.0)
+    ap.add_argument("--max-iter", type=int, default=50)
+    ap.add_argument("--rounds", type=int, default=8)
+    ap.add_argument("--radius", type=float, default=2.0)
+    ap.add_argument("--polish-fev", type=int, default=3000)
     args = ap.parse_args()
     (converge if args.step == "converge" else refine)(args)
 
