@@ -123,7 +123,7 @@ class DesignOptions:
     refine_points: int = 1500
     refine_maxiter: int = 60
     refine_elites: int = 4
-    refine_polish: int = 3000
+    refine_polish: int = 0
     record_seconds: bool = False
 
     def __post_init__(self) -> None:

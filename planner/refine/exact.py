@@ -196,7 +196,7 @@ def refine_exact(objective: PatrolObjective, x0: Sequence[float] | np.ndarray, *
                  population: np.ndarray | None = None,
                  population_energies: np.ndarray | None = None, elites: int = 4,
                  max_iter: int = 50, rounds: int = 8, radius: float = 2.0,
-                 step: float = DEFAULT_STEP, polish_fev: int = 3000,
+                 step: float = DEFAULT_STEP, polish_fev: int = 0,
                  time_limit: float | None = None) -> ExactRefineResult:
     """Polish a DE result with IPOPT on the exact f, from it and from distinct elites.
 
