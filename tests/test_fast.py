@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from _fast_cases import (ABS, OBSTACLES, PAPER, RAGGED, SPLIT, assert_matches, feasible_candidates,
-                         objective_for, random_candidates)
+from _fast_cases import (ABS, OBSTACLES, PAPER, RAGGED, SPLIT, WEIGHTS, assert_matches,
+                         feasible_candidates, objective_for, random_candidates, vector_of)
 
-from geometry import InputError, Sensing
+from geometry import InputError, Patrol, Sensing, map_from_polygons
 from objectives import PatrolObjective
 from objectives.fast import FastEvaluator
 from objectives.metrics import ETA_CONSTANT
@@ -96,11 +96,11 @@ def test_r_tree_search_of_the_outline_equals_the_dense_box_test(world, monkeypat
 
 
 # A converged DE result (tri×4, paper map, default weights, clearance 0.5 m with the exact
-# rule), found by the exact refinement's benchmark: the rotations of robots 0/2 and 1/3
-# differ by π/6 to within 3e-9 rad, every edge lies within 1e-5 m of its upper bound, and
-# the fast evaluator reports τ 0.7775 where the reference has 0.6455 (γ likewise; α, β, δ,
-# η agree).  A random perturbation of 1e-6 removes the disagreement, shortening one edge
-# by 1 cm does not.  DE steers towards such points, since the error is in its favour.
+# rule), found by the exact refinement's benchmark: a 4 m rectangle side of robot 0 lies
+# within 4e-8 m of a 19 m one of robot 2, tilted by 2.4e-9 rad (robots 1 and 3 likewise).
+# The short side counted as lying on the long one, the long one as crossing it, and τ came
+# out 0.7775 against the reference's 0.6455.  DE steers towards such points, since the
+# error was in its favour.
 CONVERGED_TRI4 = np.array([
     7.582604207881077, 8.490901192634446, 1.2857143976898382, 8.29876230071066,
     27.608697064633713, -5.023029044718752, 1.044969398062344, 8.298752329346225,
@@ -108,12 +108,20 @@ CONVERGED_TRI4 = np.array([
     27.997532745919028, 7.858266410483033, 1.568568177689336, 8.29875971664589])
 
 
-@pytest.mark.xfail(strict=True, reason="open: the fast evaluator's T at a converged "
-                   "tri×4 DE point (τ 0.7775 against the reference's 0.6455)")
 def test_converged_tri4_point_matches_reference():
     obj = PatrolObjective(PAPER, ("tri",) * 4, Sensing.default("omni"), DEFAULT_WEIGHTS,
                           0.5, separation_for(0.5, None), "exact")
-    fast = FastEvaluator(obj)
-    got = fast.metrics(CONVERGED_TRI4)
-    ref = obj.metrics(CONVERGED_TRI4)
-    assert float(np.asarray(got["tau"]).ravel()[0]) == pytest.approx(ref.tau, abs=ABS)
+    assert_matches(obj, CONVERGED_TRI4[:, None])
+
+
+@pytest.mark.parametrize("offset", [-3.6e-8, -1e-8, 0.0, 2.6e-8, 1e-6])
+@pytest.mark.parametrize("tilt", [0.0, 2.4e-9, -1e-8, 1e-7])
+def test_abutting_rectangles_tilted_within_tol_match_reference(offset, tilt):
+    # Square A's bottom-edge rectangle ends on x = L (a 2·S_R side); square B's left-edge
+    # rectangle starts there (an L side), B shifted by offset and turned by tilt.
+    world = map_from_polygons([[-30, -30], [60, -30], [60, 60], [-30, 60]], source="big")
+    obj = PatrolObjective(world, ("sq", "sq"), Sensing.default("omni"), WEIGHTS, 0.5)
+    s_r, side = obj.sensing.range_m, 4.0
+    a = Patrol("sq", (side / 2, side / 2), 0.0, side)
+    b = Patrol("sq", (side + s_r + side / 2 + offset, 1.0), tilt, side)
+    assert_matches(obj, vector_of(obj, [a, b])[:, None])

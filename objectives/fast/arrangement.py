@@ -263,7 +263,8 @@ class Arrangement:
             keep = np.flatnonzero(~apart)
             qs, qv = np.take(qs, keep, axis=1), np.take(qv, keep, axis=1)
             ri, rj, j_p = ri[keep], rj[keep], j_p[keep]
-        enter, leave, fl = self._clip(qs, qs[_NEXT] - qs, qv, qv[_NEXT] - qv, sd.hl[rj])
+        enter, leave, fl = self._clip(qs, qs[_NEXT] - qs, qv, qv[_NEXT] - qv, sd.hl[rj],
+                                      symmetric=True)
         g = sd.rect_g0[ri][None, :] + np.arange(4)[:, None]
         jj = np.broadcast_to(j_p, (4, len(j_p)))
         if fl is not None:
@@ -357,14 +358,24 @@ class Arrangement:
                                  self.masks.repeat(self.masks.onmap, len(gc)))
 
     def _clip(self, qs: np.ndarray, dqs: np.ndarray, qv: np.ndarray, dqv: np.ndarray,
-              hl: np.ndarray) -> tuple[np.ndarray, np.ndarray,
-                                       tuple[np.ndarray, np.ndarray] | None]:
+              hl: np.ndarray, *, symmetric: bool = False
+              ) -> tuple[np.ndarray, np.ndarray, tuple[np.ndarray, np.ndarray] | None]:
         """Parameter interval of segments q(t) = q0 + t·dq inside |q_s| <= hl, |q_v| <= S_R.
 
         Returns enter, leave (same shape as the inputs) and, for segments lying on a side
         of the rectangle (collinear within tol), ``(flat indices, left_out)``: that slab
         is then no constraint and ``left_out`` tells whether the rectangle is on the
         segment's right (its left normal ℓ has ℓ·û = −dqv/|d|, ℓ·n̂ = dqs/|d|).
+
+        ``symmetric`` (a rectangle's side against another rectangle): the pair is tested
+        the same way from both rectangles, so that the two sides agree on whether they
+        coincide.  Otherwise a short side could count as lying on a long one that tilts
+        away from it by more than tol over its own length, and the long side as crossing
+        the short one: the shared piece was then counted from neither side or from both
+        (a DE run converged onto such a pair, where T came out 0.13 of the map too
+        large).  The angle ε must then satisfy ``sin ε · max(both lengths) <= tol`` and
+        the two lines must lie within tol of each other midway between the two sides'
+        midpoints.
         """
         hw = self.range_m
         tol = self.tol
@@ -380,14 +391,26 @@ class Arrangement:
             enter = np.ascontiguousarray(np.maximum(lo_s, lo_v))
             leave = np.ascontiguousarray(np.minimum(hi_s, hi_v))
         found_idx, found_out = [], []
-        for q0, dq, half, dother, lo_o, hi_o, sign in (
-                (qs, dqs, hl, dqv, lo_v, hi_v, -1.0), (qv, dqv, hw, dqs, lo_s, hi_s, 1.0)):
+        for q0, dq, half, o0, dother, lo_o, hi_o, sign, side in (
+                (qs, dqs, hl, qv, dqv, lo_v, hi_v, -1.0, 2.0 * hw),
+                (qv, dqv, hw, qs, dqs, lo_s, hi_s, 1.0, 2.0 * hl)):
             cand = np.flatnonzero(np.abs(dq) <= tol)
             if len(cand) == 0:
                 continue
             q0f = q0.reshape(-1)[cand]
             halff = np.broadcast_to(half, q0.shape).reshape(-1)[cand]
-            on = np.abs(np.abs(q0f) - halff) <= tol
+            if symmetric:
+                dqf, dof = dq.reshape(-1)[cand], dother.reshape(-1)[cand]
+                length = np.hypot(dqf, dof)
+                sidef = np.broadcast_to(side, q0.shape).reshape(-1)[cand]
+                # The side's midpoint is at 0 along it; the other's at o_mid.
+                o_mid = o0.reshape(-1)[cand] + 0.5 * dof
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    gap = q0f + 0.5 * dqf - 0.5 * o_mid * dqf / dof
+                on = ((np.abs(dqf) * np.maximum(length, sidef) <= tol * length)
+                      & (np.abs(np.abs(gap) - halff) <= tol))
+            else:
+                on = np.abs(np.abs(q0f) - halff) <= tol
             cand, q0f = cand[on], q0f[on]
             if len(cand) == 0:
                 continue
