@@ -45,6 +45,16 @@ def random_swarm(rng: np.random.Generator, bounds: tuple[float, float, float, fl
     return out
 
 
+def write_rows_csv(path: str, rows: list[dict]) -> None:
+    """A benchmark's rows as a CSV file, the first row's keys as the header."""
+    import csv  # noqa: PLC0415 - only the benchmarks that write CSV need it
+
+    with open(path, "w", newline="") as fh:
+        w = csv.DictWriter(fh, fieldnames=list(rows[0]))
+        w.writeheader()
+        w.writerows(rows)
+
+
 def machine() -> str:
     cpu = platform.processor() or platform.machine()
     try:

@@ -19,7 +19,6 @@ runs only those variant:budget pairs.
 from __future__ import annotations
 
 import argparse
-import csv
 import statistics
 import sys
 import time
@@ -29,7 +28,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from bench_geometry import machine  # noqa: E402
+from bench_geometry import machine, write_rows_csv  # noqa: E402
 from geometry import Sensing, load_map  # noqa: E402
 from objectives import PatrolObjective  # noqa: E402
 from planner.refine import refine_casadi, refine_exact  # noqa: E402
@@ -109,10 +108,7 @@ def main() -> None:
                       f"({r['seconds']:.1f} s, "
                       f"{r['generations']} generations)", file=sys.stderr, flush=True)
     if args.csv:
-        with open(args.csv, "w", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-            w.writeheader()
-            w.writerows(rows)
+        write_rows_csv(args.csv, rows)
     print("| sensing | budget | variant | median f (min..max) | median tau | median seconds |")
     print("|---|---|---|---|---|---|")
     for mode in args.modes.split(","):

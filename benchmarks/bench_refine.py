@@ -17,7 +17,6 @@ plus the raw rows to --csv.
 from __future__ import annotations
 
 import argparse
-import csv
 import statistics
 import sys
 import time
@@ -29,7 +28,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from bench_geometry import machine  # noqa: E402
+from bench_geometry import machine, write_rows_csv  # noqa: E402
 from geometry import Sensing, load_map  # noqa: E402
 from objectives import PatrolObjective  # noqa: E402
 from planner.design import DEFAULT_WEIGHTS, separation_for  # noqa: E402
@@ -98,10 +97,7 @@ def refine(args: argparse.Namespace) -> None:
                   f"(Δ {r.fun - r.fun_start:.2e}, η {eta:g}, {cpu:.1f} s) {r.message}",
                   flush=True)
     if args.csv:
-        with open(args.csv, "w", newline="") as fh:
-            w = csv.DictWriter(fh, fieldnames=list(rows[0]))
-            w.writeheader()
-            w.writerows(rows)
+        write_rows_csv(args.csv, rows)
     print("| scenario | lowered | median Δf | Δf range (min..max) | median CPU s |")
     print("|---|---|---|---|---|")
     for shapes in CONFIGS:
