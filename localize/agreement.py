@@ -9,6 +9,8 @@ from dataclasses import replace
 import numpy as np
 import shapely
 
+from geometry.errors import real_number
+
 from .estimate import Estimate
 from .posterior import Posterior
 from .uncertainty import CHI2_2_95, summaries
@@ -46,6 +48,11 @@ def agree(estimate: Estimate, post: Posterior, *,
         A fix is kept while its distance to the credible region is at most its 95 %
         ellipse's semi-major axis plus this (metres, >= 0).
 
+    Raises
+    ------
+    InputError
+        ``agree: tolerance_m`` for a tolerance that is not a finite number >= 0.
+
     Returns
     -------
     Estimate
@@ -73,7 +80,7 @@ def agree(estimate: Estimate, post: Posterior, *,
     if not estimate.success or estimate.x is None or estimate.covariance is None:
         return out
     reach = 0.0 if estimate.ellipse95 is None else float(estimate.ellipse95["a_m"])
-    reach += float(tolerance_m)
+    reach += real_number("agree", "tolerance_m", tolerance_m, low=0.0)
     gap = float(post.region.distance(shapely.Point(estimate.x, estimate.y)))
     if post.heard and gap > reach:
         return replace(out, success=False, reason=(

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import shapely
 
-from geometry import Patrol
+from geometry import InputError, Patrol
 from localize import Estimate, RssLog
 from localize.agreement import AGREE_TOLERANCE_M, agree, ellipse_scale, posterior_covariance
 from localize.posterior import posterior
@@ -137,3 +137,10 @@ def test_a_posterior_that_heard_nothing_does_not_demote_a_fix():
     out = agree(est, SILENT)
     assert out.success is True
     assert out.posterior is None  # nothing compact to report
+
+
+@pytest.mark.parametrize("bad", [-0.1, float("nan"), float("inf"), True, "0.25"])
+def test_agree_rejects_a_bad_tolerance(bad):
+    est = fix(POST.x, POST.y, 0.04 * np.eye(2))
+    with pytest.raises(InputError, match="agree: tolerance_m"):
+        agree(est, POST, tolerance_m=bad)
