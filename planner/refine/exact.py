@@ -19,7 +19,7 @@ from objectives import FastEvaluator, PatrolObjective
 from .distances import DistanceConstraints
 from .exact_callback import DEFAULT_STEP, ExactObjective
 from .ipopt import _box, _variable_scale, solve
-from .polish import _tidy
+from .polish import _tidy, start_vector
 from .simplex import polish_simplex
 
 __all__ = ["ExactRefineResult", "refine_exact", "distinct_elites"]
@@ -88,15 +88,7 @@ def _check(objective: PatrolObjective, x0: object, elites: object, max_iter: obj
     if (isinstance(step, bool) or not isinstance(step, Real) or not math.isfinite(step)
             or not 0 < step < 1e-2):
         raise InputError("refine_exact", "step", "a number in (0, 0.01)", describe(step))
-    try:
-        x = np.array(x0, dtype=float)
-    except (TypeError, ValueError):
-        raise InputError("refine_exact", "x0", f"a vector of {objective.dimension} numbers",
-                         describe(x0)) from None
-    if x.shape != (objective.dimension,) or not np.all(np.isfinite(x)):
-        raise InputError("refine_exact", "x0", f"a vector of {objective.dimension} finite "
-                         "numbers", f"shape {x.shape}")
-    return x
+    return start_vector("refine_exact", objective, x0)
 
 
 def _check_rounds(rounds: object, radius: object, time_limit: object) -> None:
@@ -192,6 +184,17 @@ def _refine_one(objective: PatrolObjective, exact: ExactObjective, problem: _Pro
     return status, success, nit
 
 
+def _better(objective: PatrolObjective, x: np.ndarray, best_f: float, eta_start: float
+            ) -> tuple[np.ndarray, float] | None:
+    """``x`` tidied and its exact f, when that f is lower than ``best_f`` by more than
+    :data:`ROUNDING` and the plan is feasible (or no less feasible than the start)."""
+    c = _tidy(objective, x)
+    m = objective.metrics(c)
+    if m.f < best_f - ROUNDING and (m.eta == 0 or m.eta <= eta_start):
+        return c, float(m.f)
+    return None
+
+
 def refine_exact(objective: PatrolObjective, x0: Sequence[float] | np.ndarray, *,
                  population: np.ndarray | None = None,
                  population_energies: np.ndarray | None = None, elites: int = 4,
@@ -250,10 +253,11 @@ def refine_exact(objective: PatrolObjective, x0: Sequence[float] | np.ndarray, *
     is a central difference.  The areas are piecewise smooth in the decision variables,
     so IPOPT (limited-memory Hessian, :func:`~planner.refine.ipopt.solve`) descends them
     directly, with the clearance and separation as exact distance constraints
-    (:class:`~planner.refine.distances.DistanceConstraints`) in place of η.  A
-    derivative-free polish follows (:func:`~planner.refine.simplex.polish_simplex`): at a
-    converged DE result f sits on creases of its area pieces, where the quasi-Newton steps
-    stop and a simplex still descends.  Every kept point is scored by the reference
+    (:class:`~planner.refine.distances.DistanceConstraints`) in place of η.  With
+    ``polish_fev > 0`` a derivative-free polish follows
+    (:func:`~planner.refine.simplex.polish_simplex`), for the creases of the area pieces
+    where the quasi-Newton steps stop (it gained 1e-8 to 1e-6 on converged DE results,
+    benchmarks/RESULTS.md, hence off by default).  Every kept point is scored by the reference
     objective.  Deterministic (no random draws), and silent.
 
     Examples
@@ -288,24 +292,25 @@ def refine_exact(objective: PatrolObjective, x0: Sequence[float] | np.ndarray, *
         nit, ran = nit + n, ran + 1
         if k == 0:
             status, success = st, ok
-        c = _tidy(objective, exact.best[0])
-        m = objective.metrics(c)
-        if m.f < best_f - ROUNDING and (m.eta == 0 or m.eta <= eta_start):
-            best_x, best_f, status, success = c, float(m.f), st, ok
+        found = _better(objective, exact.best[0], best_f, eta_start)
+        if found is not None:
+            (best_x, best_f), status, success = found, st, ok
     ipopt_f = best_f
-    if polish_fev > 0 and (deadline is None or time.process_time() < deadline):
+    polished = polish_fev > 0 and (deadline is None or time.process_time() < deadline)
+    if polished:
         x_p, _, n_p = polish_simplex(objective, exact.fast, best_x, int(polish_fev), deadline)
         exact.evaluations += n_p
-        c = _tidy(objective, x_p)
-        m = objective.metrics(c)
-        if m.f < best_f - ROUNDING and (m.eta == 0 or m.eta <= eta_start):
-            best_x, best_f = c, float(m.f)
+        found = _better(objective, x_p, best_f, eta_start)
+        if found is not None:
+            best_x, best_f = found
     improved = best_f < fun_start
+    then = ", then Nelder-Mead" if polished else ""
     if improved:
         message = (f"IPOPT on the exact f from {ran} start(s) ({status}): {fun_start:.6g} -> "
-                   f"{ipopt_f:.6g}, then Nelder-Mead -> {best_f:.6g}; refined point kept")
+                   f"{ipopt_f:.6g}" + (f"{then} -> {best_f:.6g}" if polished else "")
+                   + "; refined point kept")
     else:
-        message = (f"IPOPT on the exact f from {ran} start(s) ({status}), then Nelder-Mead: "
+        message = (f"IPOPT on the exact f from {ran} start(s) ({status}){then}: "
                    "no lower feasible f, start kept")
     return ExactRefineResult(x=best_x, fun=best_f, fun_start=fun_start,
                              improved=bool(improved), success=success, status=status,

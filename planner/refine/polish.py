@@ -85,16 +85,22 @@ def _check_inputs(objective: PatrolObjective, x0: Sequence[float] | np.ndarray, 
                                   or not math.isfinite(clearance) or clearance < 0):
         raise InputError("refine_casadi", "clearance", "a distance >= 0 m, or None",
                          describe(clearance))
+    return start_vector("refine_casadi", objective, x0)
+
+
+def start_vector(owner: str, objective: PatrolObjective, x0: object) -> np.ndarray:
+    """``x0`` as a refinement's start: ``objective.dimension`` finite numbers, else an
+    InputError naming ``owner`` and ``x0``."""
     try:
         x = np.array(x0, dtype=float)
     except (TypeError, ValueError):
-        raise InputError("refine_casadi", "x0", f"a vector of {objective.dimension} numbers",
+        raise InputError(owner, "x0", f"a vector of {objective.dimension} numbers",
                          describe(x0)) from None
     if x.shape != (objective.dimension,):
-        raise InputError("refine_casadi", "x0", f"a vector of {objective.dimension} numbers",
+        raise InputError(owner, "x0", f"a vector of {objective.dimension} numbers",
                          f"shape {x.shape}")
     if not np.all(np.isfinite(x)):
-        raise InputError("refine_casadi", "x0", "finite numbers", describe(x0))
+        raise InputError(owner, "x0", "finite numbers", describe(x0))
     return x
 
 
