@@ -68,12 +68,10 @@ class ExactObjective:
         self._lo = np.where(rot, -np.inf, lo)[:, None]
         self._hi = np.where(rot, np.inf, hi)[:, None]
         self._jac = _Jacobian(self)
-        self._fun = _Value(self)
-        self.function = self._fun
+        self.function = _Value(self)
 
     def reset(self, x: np.ndarray) -> float:
         """Forget :attr:`best` and score ``x`` (with η) as the new one; returns its f."""
-        self.best = None
         m = self.fast.metrics(np.asarray(x, dtype=float)[:, None])
         self.evaluations += 1
         f = float(m["f"][0])
