@@ -30,6 +30,7 @@ import numpy as np
 import shapely
 from scipy.spatial import cKDTree
 
+from .fitting import DB20
 from .logs import RssLog
 from .lobe_table import lookup, sigma_row, stepped_pattern, theta_index
 from .log_scatter import MIN_NOISE_SAMPLES, scatter_noise
@@ -52,7 +53,6 @@ _CLIMB_ROUNDS = 16
 _CLIMB_GAIN = 1e-3  # nats: smaller gains are a plateau, not a slope
 _CLIMB_STOP_M = 5e-3
 _ANCHOR_CELL_M = 0.02
-_DB20 = 20.0 / math.log(10.0)
 _N_STRONGEST = 2  # climbs from the strongest bins of each level
 _NEAR_STEP_M = 0.1  # their first step: the near field's scale, not the grid's
 _MAX_CELLS = 40_000  # a bound on memory and time, far above what a log needs
@@ -316,7 +316,7 @@ def _residual_noise(r: Readings, x: float, y: float) -> float | None:
     count = r.count.astype(np.intp)
     directional = np.repeat(r.directional, count)
     d2 = (r.member_xy[:, 0] - x) ** 2 + (r.member_xy[:, 1] - y) ** 2
-    shape = -0.5 * _DB20 * np.log(np.maximum(d2, opt.min_distance_m ** 2))
+    shape = -0.5 * DB20 * np.log(np.maximum(d2, opt.min_distance_m ** 2))
     if directional.any():
         dx, dy = x - r.member_xy[:, 0], y - r.member_xy[:, 1]
         cb, sb = np.cos(r.member_b), np.sin(r.member_b)
